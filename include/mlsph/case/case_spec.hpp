@@ -1,0 +1,142 @@
+#pragma once
+// CaseSpec: a case file as plain, validated data (SI units). Produced by the case parser
+// (src/case), consumed by the scene builder and the solver. Holds no TOML types, so the
+// numerical core never sees the parser. Every field has the default the docs state
+// (docs/case-files.md); the parser fills what the file gives and checks ranges.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mlsph {
+
+enum class KernelType { CubicSpline, WendlandC2, QuinticSpline };
+enum class MlsWeighting { Classical /* W, eq. (6) */, VolumeWeighted /* W_V, eq. (5) */ };
+enum class MlsDerivative { Full, Diffuse };
+enum class WallCondition { FreeSlip, NoSlip };
+enum class StabilisationMode { Stabilised, Paper };
+
+/// A source location in a case file, kept so that late checks (geometry) can still name it.
+struct SourceRef {
+    std::string file;
+    int line = 0;
+    std::string key; ///< dotted path, e.g. "fluid[1].region[0].box.max"
+};
+
+/// A closed region: either an axis-aligned box or a simple polygon (2D only).
+struct RegionSpec {
+    enum class Shape { Box, Polygon } shape = Shape::Box;
+    std::array<double, 3> box_min{0, 0, 0};
+    std::array<double, 3> box_max{0, 0, 0};
+    std::vector<std::array<double, 2>> polygon; ///< vertices, counter-clockwise or not
+    SourceRef where;
+};
+
+struct EosSpec {
+    double gamma = 7.0;
+    /// Exactly one of sound_speed / bulk_modulus is given in the file; the parser fills the
+    /// other: B = rho0 c0^2 / gamma (gauge Tait form, eq. (12) minus the atmosphere).
+    double sound_speed = 0.0;  ///< c0 [m/s]
+    double bulk_modulus = 0.0; ///< B [Pa]
+    double background_pressure = 0.0; ///< added to the gauge pressure (0 = free surface traction-free)
+};
+
+struct FluidSpec {
+    std::string name;
+    double density = 1000.0;  ///< rest density rho0 [kg/m3]
+    double viscosity = 0.0;   ///< dynamic viscosity mu [Pa s]
+    EosSpec eos;
+    std::vector<RegionSpec> regions;
+    std::array<double, 3> initial_velocity{0, 0, 0};
+    /// Initial pressure: hydrostatic from the fluid's top (true) or zero (false).
+    bool hydrostatic_init = true;
+    SourceRef where;
+};
+
+struct WallSpec {
+    /// A tank: the box [min, max] whose walls are the sides listed (left/right/bottom/top in 2D;
+    /// plus front/back in 3D). Walls are built outside the box.
+    std::optional<RegionSpec> tank;
+    std::vector<std::string> tank_sides{"left", "right", "bottom"};
+    /// Solid obstacles (boxes or polygons) filled with wall particles.
+    std::vector<RegionSpec> obstacles;
+    int layers = 0; ///< 0 = enough layers to fill the kernel support
+    WallCondition condition = WallCondition::FreeSlip;
+    /// Adami-style extrapolated wall pressure is clipped below at this value (Pa).
+    double pressure_floor = 0.0;
+};
+
+struct DomainSpec {
+    /// Optional periodic box; a periodic direction wraps positions and neighbours.
+    std::optional<RegionSpec> box;
+    std::array<bool, 3> periodic{false, false, false};
+};
+
+struct StabilisationSpec {
+    StabilisationMode mode = StabilisationMode::Stabilised;
+    double bulk_viscosity = 0.05;   ///< alpha in q = -alpha rho c0 h div v (added to p)
+    double density_diffusion = 0.1; ///< delta of delta-SPH (Antuono et al. 2010); 0 = off
+    int density_reinit_interval = 0; ///< MLS density re-initialisation every N steps; 0 = off
+    double shifting = 0.0;          ///< particle shifting coefficient; 0 = off
+};
+
+struct TimeSpec {
+    double end_time = 1.0;
+    double cfl = 0.25;        ///< acoustic: dt <= cfl h / (c0 + |v|max)
+    double viscous_cfl = 0.125; ///< dt <= viscous_cfl rho h^2 / mu
+    double force_cfl = 0.25;  ///< dt <= force_cfl sqrt(h / |a|max)
+    double max_dt = 1.0;      ///< upper bound [s]
+    double min_dt = 0.0;      ///< a step below this stops the run with a diagnosis (0 = 1e-6 of the first dt)
+};
+
+struct OutputSpec {
+    std::string directory = "out";
+    double interval = 0.05;   ///< simulated time between frames [s]; 0 = no frames
+    std::vector<std::string> formats{"vtk", "hdf5"};
+    std::vector<std::string> fields{"velocity", "density", "pressure", "mass", "fluid"};
+    double csv_interval = 0.0; ///< time between CSV rows; 0 = every output frame's interval / 10
+    bool write_walls = true;
+};
+
+struct PointProbeSpec {
+    std::string name;
+    std::array<double, 3> position{0, 0, 0};
+};
+
+struct LineProbeSpec {
+    /// Free-surface height along the segment start->end: the largest distance along it at which
+    /// fluid is found (within one h of the segment).
+    std::string name;
+    std::array<double, 3> start{0, 0, 0};
+    std::array<double, 3> end{0, 0, 0};
+};
+
+struct CaseSpec {
+    std::string source_file; ///< path of the case file as given
+    std::string name;
+    std::string description;
+    int dimension = 2;
+
+    // [particles]
+    double spacing = 0.0; ///< dx [m]
+    KernelType kernel = KernelType::WendlandC2;
+    double h_over_dx = 1.3;
+    MlsWeighting mls_weighting = MlsWeighting::Classical;
+    MlsDerivative mls_derivative = MlsDerivative::Full;
+    /// MLS fallback to order 0 when the 1-norm condition number of the scaled moment matrix
+    /// exceeds this.
+    double mls_max_condition = 1e6;
+
+    std::array<double, 3> gravity{0, -9.81, 0};
+    std::vector<FluidSpec> fluids;
+    WallSpec walls;
+    DomainSpec domain;
+    StabilisationSpec stabilisation;
+    TimeSpec time;
+    OutputSpec output;
+    std::vector<PointProbeSpec> point_probes;
+    std::vector<LineProbeSpec> line_probes;
+    double max_memory_gib = 16.0; ///< a case needing more (estimated) is refused
+};
+
+} // namespace mlsph

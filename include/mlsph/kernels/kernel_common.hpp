@@ -1,0 +1,33 @@
+#pragma once
+// Shared pieces of the smoothing kernels. A kernel K<Dim> is built from the smoothing length h
+// and provides value(r), derivative(r) = dW/dr, gradient(r_vec) = grad_x W(|x - x_j|) with
+// r_vec = x - x_j, and support_radius() = support_factor * h.
+#include "mlsph/core/types.hpp"
+
+#include <concepts>
+#include <numbers>
+
+namespace mlsph {
+
+template <class K, int Dim>
+concept SmoothingKernel = requires(const K& k, Real r, const Vec<Dim>& rv) {
+    { k.value(r) } -> std::convertible_to<Real>;
+    { k.derivative(r) } -> std::convertible_to<Real>;
+    { k.gradient(rv) } -> std::convertible_to<Vec<Dim>>;
+    { k.support_radius() } -> std::convertible_to<Real>;
+    { k.h() } -> std::convertible_to<Real>;
+};
+
+namespace detail {
+/// grad W = dW/dr r_vec / r; zero at r = 0 (every kernel here has dW/dr(0) = 0).
+template <int Dim, class K>
+inline Vec<Dim> radial_gradient(const K& k, const Vec<Dim>& rv) {
+    const Real r2 = rv.squaredNorm();
+    if (r2 <= 0.0)
+        return Vec<Dim>::Zero();
+    const Real r = std::sqrt(r2);
+    return (k.derivative(r) / r) * rv;
+}
+} // namespace detail
+
+} // namespace mlsph

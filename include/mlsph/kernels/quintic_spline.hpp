@@ -1,0 +1,60 @@
+#pragma once
+// Quintic spline kernel (Morris, Fox & Zhu 1997, eq. (6)), support 3h:
+// W = sigma [(3-q)^5 - 6 (2-q)^5 + 15 (1-q)^5] with each term present only while its bracket
+// is positive; sigma = 7/(478 pi h^2) in 2D, 1/(120 pi h^3) in 3D (the 3D value is
+// the exact integral; the 3/(359 pi) often quoted is 0.3% off).
+#include "mlsph/kernels/kernel_common.hpp"
+
+#include <cmath>
+
+namespace mlsph {
+
+template <int Dim>
+class QuinticSpline {
+    static_assert(Dim == 2 || Dim == 3, "the quintic spline is defined here for 2D and 3D");
+
+public:
+    static constexpr Real support_factor = 3.0;
+    static constexpr const char* name = "quintic_spline";
+
+    explicit QuinticSpline(Real h) : h_(h), inv_h_(1.0 / h) {
+        constexpr Real pi = std::numbers::pi;
+        sigma_ = Dim == 2 ? 7.0 / (478.0 * pi * h * h) : 1.0 / (120.0 * pi * h * h * h);
+    }
+    Real h() const { return h_; }
+    Real support_radius() const { return support_factor * h_; }
+
+    Real value(Real r) const {
+        const Real q = r * inv_h_;
+        if (q >= 3.0)
+            return 0.0;
+        Real w = pow5(3.0 - q);
+        if (q < 2.0)
+            w -= 6.0 * pow5(2.0 - q);
+        if (q < 1.0)
+            w += 15.0 * pow5(1.0 - q);
+        return sigma_ * w;
+    }
+    Real derivative(Real r) const {
+        const Real q = r * inv_h_;
+        if (q >= 3.0)
+            return 0.0;
+        Real d = -5.0 * pow4(3.0 - q);
+        if (q < 2.0)
+            d += 30.0 * pow4(2.0 - q);
+        if (q < 1.0)
+            d -= 75.0 * pow4(1.0 - q);
+        return sigma_ * d * inv_h_;
+    }
+    Vec<Dim> gradient(const Vec<Dim>& rv) const { return detail::radial_gradient<Dim>(*this, rv); }
+
+private:
+    static Real pow4(Real t) {
+        const Real t2 = t * t;
+        return t2 * t2;
+    }
+    static Real pow5(Real t) { return pow4(t) * t; }
+    Real h_, inv_h_, sigma_;
+};
+
+} // namespace mlsph

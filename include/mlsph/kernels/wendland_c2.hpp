@@ -1,0 +1,47 @@
+#pragma once
+// Wendland C2 kernel (Wendland 1995; Dehnen & Aly 2012, table 1), support 2h:
+// W = sigma (1 - q/2)^4 (2q + 1), q = r/h; sigma = 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D.
+#include "mlsph/kernels/kernel_common.hpp"
+
+#include <cmath>
+
+namespace mlsph {
+
+template <int Dim>
+class WendlandC2 {
+    static_assert(Dim == 2 || Dim == 3, "Wendland C2 is defined here for 2D and 3D");
+
+public:
+    static constexpr Real support_factor = 2.0;
+    static constexpr const char* name = "wendland_c2";
+
+    explicit WendlandC2(Real h) : h_(h), inv_h_(1.0 / h) {
+        constexpr Real pi = std::numbers::pi;
+        sigma_ = Dim == 2 ? 7.0 / (4.0 * pi * h * h) : 21.0 / (16.0 * pi * h * h * h);
+    }
+    Real h() const { return h_; }
+    Real support_radius() const { return support_factor * h_; }
+
+    Real value(Real r) const {
+        const Real q = r * inv_h_;
+        if (q >= 2.0)
+            return 0.0;
+        const Real t = 1.0 - 0.5 * q;
+        const Real t2 = t * t;
+        return sigma_ * t2 * t2 * (2.0 * q + 1.0);
+    }
+    /// dW/dr = -5 sigma q (1 - q/2)^3 / h.
+    Real derivative(Real r) const {
+        const Real q = r * inv_h_;
+        if (q >= 2.0)
+            return 0.0;
+        const Real t = 1.0 - 0.5 * q;
+        return -5.0 * sigma_ * q * t * t * t * inv_h_;
+    }
+    Vec<Dim> gradient(const Vec<Dim>& rv) const { return detail::radial_gradient<Dim>(*this, rv); }
+
+private:
+    Real h_, inv_h_, sigma_;
+};
+
+} // namespace mlsph

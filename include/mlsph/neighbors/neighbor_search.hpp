@@ -1,0 +1,266 @@
+#pragma once
+// Cell-linked-list neighbour search producing a NeighborTable. Particles are binned into cells
+// at least as wide as the search radius (support + skin); row i is filled by scanning the 3^Dim
+// cells around i's cell. Every loop gathers into its own row, so the result does not depend on
+// the thread count. With a skin > 0 the table stays valid until some particle has moved more
+// than skin/2 since the build (needs_rebuild()): then no pair can have entered the support.
+#include "mlsph/core/domain.hpp"
+#include "mlsph/core/types.hpp"
+#include "mlsph/neighbors/neighbor_table.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mlsph {
+
+template <int Dim>
+class NeighborSearch {
+public:
+    using VecD = Vec<Dim>;
+
+    explicit NeighborSearch(Real support_radius, Domain<Dim> domain = {}, Real skin = 0.0)
+        : support_(support_radius), skin_(skin), domain_(domain) {
+        if (!(support_radius > 0.0) || !std::isfinite(support_radius))
+            throw std::invalid_argument("NeighborSearch: support radius must be positive");
+        if (!(skin >= 0.0))
+            throw std::invalid_argument("NeighborSearch: skin must be >= 0");
+        for (int k = 0; k < Dim; ++k) {
+            if (domain_.periodic[k] &&
+                domain_.box.hi[k] - domain_.box.lo[k] < 2.0 * search_radius())
+                throw std::invalid_argument(
+                    "NeighborSearch: a periodic length must be at least twice the search radius");
+        }
+    }
+
+    Real support_radius() const { return support_; }
+    Real skin() const { return skin_; }
+    Real search_radius() const { return support_ + skin_; }
+    const Domain<Dim>& domain() const { return domain_; }
+    std::int64_t builds() const { return builds_; }
+
+    /// The permutation that orders the particles by cell (row-major cell index, stable):
+    /// pass it to ParticleSet::reorder for locality in the pair loops.
+    std::vector<Index> cell_order(const std::vector<VecD>& x) {
+        bin(x);
+        return sorted_;
+    }
+
+    /// Builds the table with radius support + skin and remembers x for needs_rebuild().
+    void build(const std::vector<VecD>& x, NeighborTable& t) {
+        bin(x);
+        const Index n = static_cast<Index>(x.size());
+        const Real R = search_radius();
+        const Real R2 = R * R;
+        t.radius = R;
+        t.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+
+        // Pass 1: row lengths.
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            PairIndex c = 0;
+            for_each_candidate(i, x, [&](Index j) {
+                c += domain_.displacement(x[i], x[j]).squaredNorm() <= R2;
+            });
+            t.offsets[static_cast<std::size_t>(i) + 1] = c;
+        }
+        std::int64_t total = 0;
+        for (Index i = 0; i < n; ++i) {
+            total += t.offsets[static_cast<std::size_t>(i) + 1];
+            if (total > std::numeric_limits<PairIndex>::max())
+                throw std::length_error("NeighborSearch: more pairs than a PairIndex can count");
+            t.offsets[static_cast<std::size_t>(i) + 1] = static_cast<PairIndex>(total);
+        }
+        t.neighbors.resize(static_cast<std::size_t>(total));
+        t.transpose.resize(static_cast<std::size_t>(total));
+
+        // Pass 2: fill and sort each row.
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            PairIndex p = t.begin(i);
+            for_each_candidate(i, x, [&](Index j) {
+                if (domain_.displacement(x[i], x[j]).squaredNorm() <= R2)
+                    t.neighbors[static_cast<std::size_t>(p++)] = j;
+            });
+            std::sort(t.neighbors.begin() + t.begin(i), t.neighbors.begin() + t.end(i));
+        }
+
+        // Pass 3: the transposed pair of every pair (the relation is symmetric: the squared
+        // distance of (i, j) and (j, i) is computed from exactly negated displacements).
+        bool asymmetric = false;
+#pragma omp parallel for schedule(static) reduction(|| : asymmetric)
+        for (Index i = 0; i < n; ++i) {
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                const Index j = t.neighbors[static_cast<std::size_t>(p)];
+                const auto first = t.neighbors.begin() + t.begin(j);
+                const auto last = t.neighbors.begin() + t.end(j);
+                const auto it = std::lower_bound(first, last, i);
+                if (it == last || *it != i) {
+                    asymmetric = true;
+                    continue;
+                }
+                t.transpose[static_cast<std::size_t>(p)] =
+                    static_cast<PairIndex>(it - t.neighbors.begin());
+            }
+        }
+        if (asymmetric)
+            throw std::logic_error("NeighborSearch: pair table is not symmetric");
+
+        x_at_build_ = x;
+        ++builds_;
+    }
+
+    /// True when the table built last can no longer be trusted for positions x.
+    bool needs_rebuild(const std::vector<VecD>& x) const {
+        if (builds_ == 0 || skin_ <= 0.0 || x.size() != x_at_build_.size())
+            return true;
+        const Real limit2 = 0.25 * skin_ * skin_;
+        const Index n = static_cast<Index>(x.size());
+        bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved)
+        for (Index i = 0; i < n; ++i)
+            moved = moved || domain_.displacement(x[i], x_at_build_[i]).squaredNorm() > limit2;
+        return moved;
+    }
+
+    /// Cells per direction of the last binning (for tests and diagnostics).
+    const std::array<Index, Dim>& cells() const { return ncell_; }
+
+private:
+    // Bins x into cells; fills cell_of_, cell_start_ and sorted_ (particles ordered by cell).
+    void bin(const std::vector<VecD>& x) {
+        const Index n = static_cast<Index>(x.size());
+        // Cells are a hair wider than the radius so that round-off in the binning can never put
+        // two particles within the radius two cells apart.
+        const Real width = search_radius() * (1.0 + 1e-9);
+        VecD lo = VecD::Zero(), hi = VecD::Zero();
+        if (n > 0) {
+            lo = x[0];
+            hi = x[0];
+            for (Index i = 1; i < n; ++i) {
+                lo = lo.cwiseMin(x[i]);
+                hi = hi.cwiseMax(x[i]);
+            }
+        }
+        for (int k = 0; k < Dim; ++k) {
+            if (!std::isfinite(lo[k]) || !std::isfinite(hi[k]))
+                throw std::domain_error("NeighborSearch: non-finite particle position");
+            if (domain_.periodic[k]) {
+                lo[k] = domain_.box.lo[k];
+                hi[k] = domain_.box.hi[k];
+                ncell_[k] = std::max<Index>(1, static_cast<Index>(std::floor((hi[k] - lo[k]) / width)));
+            } else {
+                const Real ext = hi[k] - lo[k];
+                const Real c = std::floor(ext / width);
+                ncell_[k] = c >= 1.0 ? static_cast<Index>(std::min<Real>(c, 1 << 30)) : 1;
+            }
+        }
+        // A sparse scene (a splash far away) must not make the grid explode: coarsen open
+        // directions until there are at most a few cells per particle.
+        const std::int64_t cap = std::max<std::int64_t>(1024, 4 * static_cast<std::int64_t>(n));
+        for (;;) {
+            std::int64_t total = 1;
+            for (int k = 0; k < Dim; ++k)
+                total *= ncell_[k];
+            if (total <= cap)
+                break;
+            bool changed = false;
+            for (int k = 0; k < Dim; ++k) {
+                if (!domain_.periodic[k] && ncell_[k] > 1) {
+                    ncell_[k] = std::max<Index>(1, ncell_[k] / 2);
+                    changed = true;
+                }
+            }
+            if (!changed)
+                throw std::length_error("NeighborSearch: periodic grid has too many cells");
+        }
+        std::int64_t ncells = 1;
+        for (int k = 0; k < Dim; ++k) {
+            lo_[k] = lo[k];
+            size_[k] = ncell_[k] > 1 || domain_.periodic[k] ? (hi[k] - lo[k]) / ncell_[k] : width;
+            if (!(size_[k] > 0.0))
+                size_[k] = width;
+            ncells *= ncell_[k];
+        }
+        cell_of_.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i)
+            cell_of_[i] = linear(cell_coord(x[i]));
+        cell_start_.assign(static_cast<std::size_t>(ncells) + 1, 0);
+        for (Index i = 0; i < n; ++i)
+            ++cell_start_[static_cast<std::size_t>(cell_of_[i]) + 1];
+        for (std::int64_t c = 0; c < ncells; ++c)
+            cell_start_[c + 1] += cell_start_[c];
+        sorted_.resize(static_cast<std::size_t>(n));
+        fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+        for (Index i = 0; i < n; ++i)
+            sorted_[static_cast<std::size_t>(fill_[cell_of_[i]]++)] = i;
+    }
+
+    std::array<Index, Dim> cell_coord(const VecD& xi) const {
+        std::array<Index, Dim> c{};
+        for (int k = 0; k < Dim; ++k) {
+            const Real f = std::floor((xi[k] - lo_[k]) / size_[k]);
+            c[k] = static_cast<Index>(std::clamp<Real>(f, 0.0, ncell_[k] - 1));
+        }
+        return c;
+    }
+    std::int64_t linear(const std::array<Index, Dim>& c) const {
+        std::int64_t l = 0;
+        for (int k = Dim - 1; k >= 0; --k)
+            l = l * ncell_[k] + c[k];
+        return l;
+    }
+
+    // Calls f(j) for every particle j in the cells around i's cell (each cell once).
+    template <class F>
+    void for_each_candidate(Index i, const std::vector<VecD>& x, F&& f) const {
+        const std::array<Index, Dim> ci = cell_coord(x[i]);
+        std::array<std::int64_t, 27> seen{};
+        int nseen = 0;
+        constexpr int stencil = Dim == 2 ? 9 : 27;
+        for (int s = 0; s < stencil; ++s) {
+            std::array<Index, Dim> c{};
+            bool inside = true;
+            int code = s;
+            for (int k = 0; k < Dim; ++k) {
+                const int o = code % 3 - 1;
+                code /= 3;
+                Index ck = ci[k] + o;
+                if (ck < 0 || ck >= ncell_[k]) {
+                    if (!domain_.periodic[k]) {
+                        inside = false;
+                        break;
+                    }
+                    ck = (ck + ncell_[k]) % ncell_[k];
+                }
+                c[k] = ck;
+            }
+            if (!inside)
+                continue;
+            const std::int64_t l = linear(c);
+            if (std::find(seen.begin(), seen.begin() + nseen, l) != seen.begin() + nseen)
+                continue; // a periodic direction with fewer than 3 cells
+            seen[nseen++] = l;
+            for (PairIndex q = cell_start_[l]; q < cell_start_[l + 1]; ++q)
+                f(sorted_[static_cast<std::size_t>(q)]);
+        }
+    }
+
+    Real support_, skin_;
+    Domain<Dim> domain_;
+    std::array<Index, Dim> ncell_{};
+    std::array<Real, Dim> lo_{}, size_{};
+    std::vector<std::int64_t> cell_of_;
+    std::vector<PairIndex> cell_start_, fill_;
+    std::vector<Index> sorted_;
+    std::vector<VecD> x_at_build_;
+    std::int64_t builds_ = 0;
+};
+
+} // namespace mlsph

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest executable per file tests/unit/test_*.cpp; each TEST becomes a ctest.
+file(GLOB MLSPH_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(src ${MLSPH_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE mlsph::mlsph GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    MLSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MLSPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endforeach()
+
+# Tests that run whole programs (cases, the CLI, readers) are in tests/cases.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cases/CMakeLists.txt)
+  add_subdirectory(cases)
+endif()
+
+# The installed package works for a consumer: install into the build tree, then configure and
+# build tests/consumer against it with find_package(mlsph).
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DPREFIX=${PROJECT_BINARY_DIR}/consumer-test/prefix
+    -DWORK=${PROJECT_BINARY_DIR}/consumer-test
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(install_consumer PROPERTIES LABELS "install;nosan" TIMEOUT 600)

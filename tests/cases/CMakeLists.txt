@@ -1,0 +1,1 @@
+# whole-program tests are added here by the solver issue

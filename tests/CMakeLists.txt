@@ -13,6 +13,11 @@ foreach(src ${MLSPH_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 
+# Output readers (HDF5 C API, ParaView's pvpython) check what the writers produce.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/io/CMakeLists.txt)
+  add_subdirectory(io)
+endif()
+
 # Tests that run whole programs (cases, the CLI, readers) are in tests/cases.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cases/CMakeLists.txt)
   add_subdirectory(cases)

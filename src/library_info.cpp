@@ -2,5 +2,7 @@
 #include "mlsph/version.hpp"
 
 namespace mlsph {
-const char* library_version() { return version_string; }
+const char* library_version() {
+    return version_string;
+}
 } // namespace mlsph

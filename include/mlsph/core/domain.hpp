@@ -11,8 +11,8 @@ namespace mlsph {
 
 template <int Dim>
 struct Domain {
-    Box<Dim> box;                       ///< used only in periodic directions
-    std::array<bool, Dim> periodic{};   ///< all false: open space
+    Box<Dim> box;                     ///< used only in periodic directions
+    std::array<bool, Dim> periodic{}; ///< all false: open space
 
     bool any_periodic() const {
         for (bool p : periodic)

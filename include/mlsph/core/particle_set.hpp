@@ -27,9 +27,10 @@ public:
     std::vector<Real> mass;
     std::vector<Real> volume;
     std::vector<Real> pressure;
-    std::vector<std::int32_t> fluid;  ///< index into the scene's fluid table (walls: the wall material)
+    std::vector<std::int32_t>
+        fluid; ///< index into the scene's fluid table (walls: the wall material)
     std::vector<ParticleKind> kind;
-    std::vector<std::int64_t> id;     ///< stable identity that survives reordering
+    std::vector<std::int64_t> id; ///< stable identity that survives reordering
 
     Index size() const { return static_cast<Index>(position.size()); }
     bool empty() const { return position.empty(); }

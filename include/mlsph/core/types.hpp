@@ -7,7 +7,8 @@
 namespace mlsph {
 
 using Real = double;
-using Index = std::int32_t; // particle and pair indices (2^31 pairs is ~70M particles at 30 neighbours)
+using Index =
+    std::int32_t; // particle and pair indices (2^31 pairs is ~70M particles at 30 neighbours)
 using PairIndex = std::int64_t;
 
 template <int Dim>

@@ -12,9 +12,12 @@ namespace mlsph {
 /// Support factor (support radius / h) of a kernel chosen at run time.
 inline Real kernel_support_factor(KernelType t) {
     switch (t) {
-    case KernelType::CubicSpline: return CubicSpline<2>::support_factor;
-    case KernelType::WendlandC2: return WendlandC2<2>::support_factor;
-    case KernelType::QuinticSpline: return QuinticSpline<2>::support_factor;
+    case KernelType::CubicSpline:
+        return CubicSpline<2>::support_factor;
+    case KernelType::WendlandC2:
+        return WendlandC2<2>::support_factor;
+    case KernelType::QuinticSpline:
+        return QuinticSpline<2>::support_factor;
     }
     throw std::invalid_argument("unknown kernel type");
 }
@@ -23,9 +26,12 @@ inline Real kernel_support_factor(KernelType t) {
 template <int Dim, class F>
 decltype(auto) with_kernel(KernelType t, Real h, F&& f) {
     switch (t) {
-    case KernelType::CubicSpline: return f(CubicSpline<Dim>(h));
-    case KernelType::WendlandC2: return f(WendlandC2<Dim>(h));
-    case KernelType::QuinticSpline: return f(QuinticSpline<Dim>(h));
+    case KernelType::CubicSpline:
+        return f(CubicSpline<Dim>(h));
+    case KernelType::WendlandC2:
+        return f(WendlandC2<Dim>(h));
+    case KernelType::QuinticSpline:
+        return f(QuinticSpline<Dim>(h));
     }
     throw std::invalid_argument("unknown kernel type");
 }

@@ -20,6 +20,7 @@
 #include "mlsph/neighbors/neighbor_table.hpp"
 
 #include <Eigen/LU>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -46,8 +47,6 @@ public:
     Index fallback_count = 0;
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.
-    /// Only rows with active[i] != 0 are computed when `active` is given (others are left
-    /// untouched; used to skip work a scene does not need).
     template <class Kernel>
     void compute(const Kernel& kernel, const std::vector<VecD>& x, const std::vector<Real>& volume,
                  const NeighborTable& table, const MlsSettings& settings,
@@ -63,47 +62,62 @@ public:
         fallback_count = count;
     }
 
-    /// One point: returns false if it fell back to order 0.
+    /// One particle's row: N_j(x_i), grad N_j(x_i) for the pairs of row i. False on fallback.
     template <class Kernel>
     bool compute_row(const Kernel& kernel, const std::vector<VecD>& x,
                      const std::vector<Real>& volume, const NeighborTable& table,
                      const MlsSettings& settings, const Domain<Dim>& domain, Index i) {
+        const PairIndex b = table.begin(i);
+        const Index* nb = table.neighbors.data() + b;
+        const bool ok = evaluate_point(
+            kernel, settings, table.row_size(i),
+            [&](Index k) { return domain.displacement(x[i], x[nb[k]]); },
+            [&](Index k) { return volume[nb[k]]; }, N.data() + b, dN.data() + b);
+        fallback[static_cast<std::size_t>(i)] = ok ? 0 : 1;
+        return ok;
+    }
+
+    /// Shape functions at an arbitrary point x of `count` nodes: r(k) = x - x_node(k) and
+    /// v(k) = V_node(k). Writes N_k(x) to N_out[k] and grad N_k(x) to dN_out[k]; returns false
+    /// if the order-0 fallback was used. The nodes must include every node whose support
+    /// covers x (else the reproducing identities do not hold).
+    template <class Kernel, class DisplacementFn, class VolumeFn>
+    static bool evaluate_point(const Kernel& kernel, const MlsSettings& settings, Index count,
+                               DisplacementFn&& r_of, VolumeFn&& v_of, Real* N_out, VecD* dN_out) {
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
-        const PairIndex b = table.begin(i), e = table.end(i);
 
-        // Pass 1: weights, their gradients and the moments. w and grad w are parked in N and
-        // dN and turned into shape functions in pass 2.
+        // Pass 1: weights, their gradients and the moments. w and grad w are parked in the
+        // outputs and turned into shape functions in pass 2.
         MatB M = MatB::Zero();
         std::array<MatB, Dim> dM;
         for (auto& m : dM)
             m.setZero();
         Real S = 0.0;
         VecD dS = VecD::Zero();
-        for (PairIndex p = b; p < e; ++p) {
-            const Index j = table.neighbors[p];
-            const VecD r = domain.displacement(x[i], x[j]); // x_i - x_j
-            const Real vj = vol ? volume[j] : 1.0;
+        for (Index k = 0; k < count; ++k) {
+            const VecD r = r_of(k); // x - x_j
+            const Real vj = vol ? v_of(k) : 1.0;
             const Real w = kernel.value(r.norm()) * vj;
             const VecD dw = kernel.gradient(r) * vj;
-            N[p] = w;
-            dN[p] = dw;
+            N_out[k] = w;
+            dN_out[k] = dw;
             VecB pj;
             pj[0] = 1.0;
-            pj.template tail<Dim>() = -r * inv_h;
-            M.noalias() += w * pj * pj.transpose();
-            if (full) {
-                const MatB ppT = pj * pj.transpose();
-                for (int k = 0; k < Dim; ++k)
-                    dM[k].noalias() += dw[k] * ppT;
-            }
+            pj.template tail<Dim>() = -r * inv_h; // p(x_j - x)
+            const MatB ppT = pj * pj.transpose();
+            M.noalias() += w * ppT;
+            if (full)
+                for (int d = 0; d < Dim; ++d)
+                    dM[d].noalias() += dw[d] * ppT;
             S += w;
             dS += dw;
         }
 
         MatB Minv;
-        bool ok = S > 0.0 && std::isfinite(S);
+        const bool weighted = S > 0.0 && std::isfinite(S);
+        bool ok = weighted;
         if (ok) {
             Real det = 0.0;
             bool invertible = false;
@@ -117,46 +131,43 @@ public:
         }
 
         if (!ok) {
-            fallback[static_cast<std::size_t>(i)] = 1;
-            if (!(S > 0.0) || !std::isfinite(S)) {
-                // No weight at all (cannot happen with the self pair and V > 0): N = 0.
-                for (PairIndex p = b; p < e; ++p) {
-                    N[p] = 0.0;
-                    dN[p].setZero();
+            if (!weighted) { // no weight at all: cannot happen with the self pair and V > 0
+                for (Index k = 0; k < count; ++k) {
+                    N_out[k] = 0.0;
+                    dN_out[k].setZero();
                 }
                 return false;
             }
             const Real inv_S = 1.0 / S;
-            for (PairIndex p = b; p < e; ++p) {
-                const Real w = N[p];
-                N[p] = w * inv_S;
-                dN[p] = dN[p] * inv_S - (w * inv_S * inv_S) * dS;
+            for (Index k = 0; k < count; ++k) {
+                const Real w = N_out[k];
+                N_out[k] = w * inv_S;
+                dN_out[k] = dN_out[k] * inv_S - (w * inv_S * inv_S) * dS;
             }
             return false;
         }
 
         const VecB a = Minv.col(0);
-        Eigen::Matrix<Real, Dim, basis_size> G; // row k: g_k^T
-        for (int k = 0; k < Dim; ++k) {
-            VecB g = Minv.col(k + 1) * inv_h;
+        Eigen::Matrix<Real, Dim, basis_size> G; // row d: g_d^T
+        for (int d = 0; d < Dim; ++d) {
+            VecB g = Minv.col(d + 1) * inv_h;
             if (full)
-                g.noalias() -= Minv * (dM[k] * a);
-            G.row(k) = g.transpose();
+                g.noalias() -= Minv * (dM[d] * a);
+            G.row(d) = g.transpose();
         }
 
-        for (PairIndex p = b; p < e; ++p) {
-            const Index j = table.neighbors[p];
-            const VecD r = domain.displacement(x[i], x[j]);
+        for (Index k = 0; k < count; ++k) {
+            const VecD r = r_of(k);
             VecB pj;
             pj[0] = 1.0;
             pj.template tail<Dim>() = -r * inv_h;
-            const Real w = N[p];
+            const Real w = N_out[k];
             const Real ap = a.dot(pj);
             VecD grad = w * (G * pj);
             if (full)
-                grad += ap * dN[p];
-            N[p] = w * ap;
-            dN[p] = grad;
+                grad += ap * dN_out[k];
+            N_out[k] = w * ap;
+            dN_out[k] = grad;
         }
         return true;
     }

@@ -64,9 +64,8 @@ public:
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             PairIndex c = 0;
-            for_each_candidate(i, x, [&](Index j) {
-                c += domain_.displacement(x[i], x[j]).squaredNorm() <= R2;
-            });
+            for_each_candidate(
+                i, x, [&](Index j) { c += domain_.displacement(x[i], x[j]).squaredNorm() <= R2; });
             t.offsets[static_cast<std::size_t>(i) + 1] = c;
         }
         std::int64_t total = 0;
@@ -129,7 +128,9 @@ public:
     }
 
     /// Cells per direction of the last binning (for tests and diagnostics).
-    const std::array<Index, Dim>& cells() const { return ncell_; }
+    const std::array<Index, Dim>& cells() const {
+        return ncell_;
+    }
 
 private:
     // Bins x into cells; fills cell_of_, cell_start_ and sorted_ (particles ordered by cell).
@@ -139,6 +140,10 @@ private:
         // two particles within the radius two cells apart.
         const Real width = search_radius() * (1.0 + 1e-9);
         VecD lo = VecD::Zero(), hi = VecD::Zero();
+        for (Index i = 0; i < n; ++i)
+            if (!x[i].allFinite())
+                throw std::domain_error("NeighborSearch: non-finite position of particle " +
+                                        std::to_string(i));
         if (n > 0) {
             lo = x[0];
             hi = x[0];
@@ -153,7 +158,8 @@ private:
             if (domain_.periodic[k]) {
                 lo[k] = domain_.box.lo[k];
                 hi[k] = domain_.box.hi[k];
-                ncell_[k] = std::max<Index>(1, static_cast<Index>(std::floor((hi[k] - lo[k]) / width)));
+                ncell_[k] =
+                    std::max<Index>(1, static_cast<Index>(std::floor((hi[k] - lo[k]) / width)));
             } else {
                 const Real ext = hi[k] - lo[k];
                 const Real c = std::floor(ext / width);

@@ -1,0 +1,329 @@
+// MLS shape functions (Cueto-Felgueroso et al., eqs. (1)-(7)) on disordered particle sets with
+// truncated supports (box edges act as free surfaces and corners, plus a set with wall layers):
+// reproduction of constant and linear fields, the identities sum N = 1, sum grad N = 0,
+// sum x_j (x) grad N_j = I for both derivative variants and both weightings, the full
+// derivative against finite differences, convergence orders, and the singular-matrix fallback.
+#include "mlsph/kernels/kernels.hpp"
+#include "mlsph/mls/mls_shape_functions.hpp"
+#include "mlsph/neighbors/neighbor_search.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace mlsph;
+
+namespace {
+
+template <int Dim>
+struct PointSet {
+    std::vector<Vec<Dim>> x;
+    std::vector<Real> volume;
+    Real dx = 0.0;
+};
+
+// A lattice of m^Dim nodes on [0, 1]^Dim, each moved by a uniform jitter in [-j, j] dx per
+// direction; volumes dx^Dim times a random factor in [0.8, 1.2] so that W and W_V differ.
+// With walls, `wall_layers` regular layers are added below y = 0.
+template <int Dim>
+PointSet<Dim> jittered_lattice(int m, Real jitter, unsigned seed, int wall_layers = 0) {
+    PointSet<Dim> s;
+    s.dx = 1.0 / m;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<Real> u(-1.0, 1.0);
+    std::uniform_real_distribution<Real> v(0.8, 1.2);
+    const int mz = Dim == 3 ? m : 1;
+    for (int k = 0; k < mz; ++k)
+        for (int j = -wall_layers; j < m; ++j)
+            for (int i = 0; i < m; ++i) {
+                Vec<Dim> p;
+                p[0] = (i + 0.5) * s.dx;
+                p[1] = (j + 0.5) * s.dx;
+                if constexpr (Dim == 3)
+                    p[2] = (k + 0.5) * s.dx;
+                if (j >= 0)
+                    for (int d = 0; d < Dim; ++d)
+                        p[d] += jitter * s.dx * u(rng);
+                s.x.push_back(p);
+                s.volume.push_back(std::pow(s.dx, Dim) * v(rng));
+            }
+    return s;
+}
+
+template <int Dim>
+Real linear_field(const Vec<Dim>& x) {
+    Real u = 3.0 + 2.0 * x[0] - 5.0 * x[1];
+    if constexpr (Dim == 3)
+        u += 0.7 * x[2];
+    return u;
+}
+template <int Dim>
+Vec<Dim> linear_gradient() {
+    Vec<Dim> g;
+    g[0] = 2.0;
+    g[1] = -5.0;
+    if constexpr (Dim == 3)
+        g[2] = 0.7;
+    return g;
+}
+
+template <int Dim>
+Real smooth_field(const Vec<Dim>& x) {
+    Real u = std::sin(2.0 * x[0] + 1.0) * std::cos(3.0 * x[1]);
+    if constexpr (Dim == 3)
+        u *= std::cos(1.5 * x[2] + 0.3);
+    return u;
+}
+template <int Dim>
+Vec<Dim> smooth_gradient(const Vec<Dim>& x) {
+    Vec<Dim> g;
+    g[0] = 2.0 * std::cos(2.0 * x[0] + 1.0) * std::cos(3.0 * x[1]);
+    g[1] = -3.0 * std::sin(2.0 * x[0] + 1.0) * std::sin(3.0 * x[1]);
+    if constexpr (Dim == 3) {
+        const Real c = std::cos(1.5 * x[2] + 0.3);
+        g[0] *= c;
+        g[1] *= c;
+        g[2] =
+            -1.5 * std::sin(2.0 * x[0] + 1.0) * std::cos(3.0 * x[1]) * std::sin(1.5 * x[2] + 0.3);
+    }
+    return g;
+}
+
+const MlsSettings all_settings[] = {
+    {MlsWeighting::Classical, MlsDerivative::Full, 1e6},
+    {MlsWeighting::Classical, MlsDerivative::Diffuse, 1e6},
+    {MlsWeighting::VolumeWeighted, MlsDerivative::Full, 1e6},
+    {MlsWeighting::VolumeWeighted, MlsDerivative::Diffuse, 1e6},
+};
+
+std::string describe(const MlsSettings& s) {
+    return std::string(s.weighting == MlsWeighting::Classical ? "W" : "W_V") + "/" +
+           (s.derivative == MlsDerivative::Full ? "full" : "diffuse");
+}
+
+template <int Dim, class Kernel>
+void check_identities(const PointSet<Dim>& s, const Kernel& kernel, const MlsSettings& set) {
+    NeighborSearch<Dim> search(kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    MlsShapeFunctions<Dim> mls;
+    mls.compute(kernel, s.x, s.volume, t, set);
+    SCOPED_TRACE(describe(set) + " " + Kernel::name);
+    // Corners and edges of a jittered lattice are well conditioned: the default threshold
+    // must not trigger there (it is meant for splashes and lone particles).
+    EXPECT_EQ(mls.fallback_count, 0);
+    const Real h = kernel.h();
+    const Vec<Dim> g_exact = linear_gradient<Dim>();
+    for (Index i = 0; i < t.num_particles(); ++i) {
+        Real sN = 0.0, u = 0.0;
+        Vec<Dim> sdN = Vec<Dim>::Zero(), du = Vec<Dim>::Zero();
+        Mat<Dim> xdN = Mat<Dim>::Zero();
+        for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+            const Index j = t.neighbors[p];
+            sN += mls.N[p];
+            sdN += mls.dN[p];
+            xdN += s.x[j] * mls.dN[p].transpose();
+            u += mls.N[p] * linear_field<Dim>(s.x[j]);
+            du += linear_field<Dim>(s.x[j]) * mls.dN[p];
+        }
+        ASSERT_NEAR(sN, 1.0, 1e-12) << "particle " << i;
+        ASSERT_LT(sdN.norm() * h, 1e-10) << "particle " << i;
+        ASSERT_LT((xdN - Mat<Dim>::Identity()).norm(), 1e-10) << "particle " << i;
+        const Real u_exact = linear_field<Dim>(s.x[i]);
+        ASSERT_LT(std::abs(u - u_exact), 1e-12 * std::abs(u_exact)) << "particle " << i;
+        ASSERT_LT((du - g_exact).norm(), 1e-10 * g_exact.norm()) << "particle " << i;
+    }
+}
+
+} // namespace
+
+template <class T>
+class MlsTest : public ::testing::Test {};
+using Dims = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
+TYPED_TEST_SUITE(MlsTest, Dims);
+
+TYPED_TEST(MlsTest, ReproducesLinearFieldsOnDisorderedSetsWithTruncatedSupports) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 16 : 7, 0.3, 11);
+    for (const auto& set : all_settings) {
+        check_identities<D>(s, WendlandC2<D>(1.3 * s.dx), set);
+        check_identities<D>(s, CubicSpline<D>(1.2 * s.dx), set);
+        check_identities<D>(s, QuinticSpline<D>(1.0 * s.dx), set);
+    }
+}
+
+TYPED_TEST(MlsTest, ReproducesLinearFieldsNextToWallLayers) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 14 : 6, 0.25, 12, 3);
+    for (const auto& set : all_settings)
+        check_identities<D>(s, WendlandC2<D>(1.3 * s.dx), set);
+}
+
+TYPED_TEST(MlsTest, FullDerivativeMatchesFiniteDifferences) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 13);
+    const WendlandC2<D> kernel(1.3 * s.dx);
+    const Real eps = 1e-5 * kernel.h();
+    NeighborSearch<D> search(kernel.support_radius(), {}, 4 * eps); // nodes near the edge too
+    NeighborTable t;
+    search.build(s.x, t);
+    for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted}) {
+        const MlsSettings set{weighting, MlsDerivative::Full, 1e6};
+        Real worst = 0.0;
+        for (Index i = 0; i < t.num_particles(); ++i) {
+            const Index n = t.row_size(i);
+            const Index* nb = t.neighbors.data() + t.begin(i);
+            auto at = [&](const Vec<D>& xe, std::vector<Real>& N, std::vector<Vec<D>>& dN) {
+                N.resize(n);
+                dN.resize(n);
+                return MlsShapeFunctions<D>::evaluate_point(
+                    kernel, set, n, [&](Index k) { return Vec<D>(xe - s.x[nb[k]]); },
+                    [&](Index k) { return s.volume[nb[k]]; }, N.data(), dN.data());
+            };
+            std::vector<Real> N0, Np, Nm;
+            std::vector<Vec<D>> dN0, dNp, dNm;
+            ASSERT_TRUE(at(s.x[i], N0, dN0));
+            Real scale = 0.0;
+            for (const auto& g : dN0)
+                scale = std::max(scale, g.norm());
+            for (int d = 0; d < D; ++d) {
+                Vec<D> e = Vec<D>::Zero();
+                e[d] = eps;
+                ASSERT_TRUE(at(s.x[i] + e, Np, dNp));
+                ASSERT_TRUE(at(s.x[i] - e, Nm, dNm));
+                for (Index k = 0; k < n; ++k) {
+                    const Real fd = (Np[k] - Nm[k]) / (2 * eps);
+                    worst = std::max(worst, std::abs(fd - dN0[k][d]) / scale);
+                }
+            }
+        }
+        EXPECT_LT(worst, 1e-6) << (weighting == MlsWeighting::Classical ? "W" : "W_V");
+    }
+}
+
+TYPED_TEST(MlsTest, DiffuseAndFullDerivativesDifferOnDisorderedSets) {
+    // The diffuse derivative drops the derivative of M^{-1} and of the weights: on a jittered
+    // set the two must differ (else one of them is not what it claims to be).
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 14);
+    const WendlandC2<D> kernel(1.3 * s.dx);
+    NeighborSearch<D> search(kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    MlsShapeFunctions<D> full, diffuse;
+    full.compute(kernel, s.x, s.volume, t, {MlsWeighting::Classical, MlsDerivative::Full, 1e6});
+    diffuse.compute(kernel, s.x, s.volume, t,
+                    {MlsWeighting::Classical, MlsDerivative::Diffuse, 1e6});
+    Real diff = 0.0, scale = 0.0;
+    for (PairIndex p = 0; p < t.num_pairs(); ++p) {
+        diff = std::max(diff, (full.dN[p] - diffuse.dN[p]).norm());
+        scale = std::max(scale, full.dN[p].norm());
+        ASSERT_EQ(full.N[p], diffuse.N[p]);
+    }
+    EXPECT_GT(diff, 1e-2 * scale);
+}
+
+// Interpolation of a smooth field at second order and its gradient at first order (at least)
+// as dx halves with h/dx fixed; the error is the RMS over all particles, boundaries included.
+TYPED_TEST(MlsTest, ConvergenceOrders) {
+    constexpr int D = TypeParam::value;
+    const int m0 = D == 2 ? 32 : 12;
+    for (const auto& set : all_settings) {
+        Real e_u[3], e_g[3];
+        for (int level = 0; level < 3; ++level) {
+            const auto s = jittered_lattice<D>(m0 << level, 0.2, 21 + level);
+            const WendlandC2<D> kernel(1.3 * s.dx);
+            NeighborSearch<D> search(kernel.support_radius());
+            NeighborTable t;
+            search.build(s.x, t);
+            MlsShapeFunctions<D> mls;
+            mls.compute(kernel, s.x, s.volume, t, set);
+            Real su = 0.0, sg = 0.0;
+            for (Index i = 0; i < t.num_particles(); ++i) {
+                Real u = 0.0;
+                Vec<D> g = Vec<D>::Zero();
+                for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                    const Real uj = smooth_field<D>(s.x[t.neighbors[p]]);
+                    u += mls.N[p] * uj;
+                    g += uj * mls.dN[p];
+                }
+                su += std::pow(u - smooth_field<D>(s.x[i]), 2);
+                sg += (g - smooth_gradient<D>(s.x[i])).squaredNorm();
+            }
+            e_u[level] = std::sqrt(su / t.num_particles());
+            e_g[level] = std::sqrt(sg / t.num_particles());
+        }
+        // Observed orders between consecutive resolutions (dx halves each level).
+        const Real u_coarse = std::log2(e_u[0] / e_u[1]), u_fine = std::log2(e_u[1] / e_u[2]);
+        const Real g_coarse = std::log2(e_g[0] / e_g[1]), g_fine = std::log2(e_g[1] / e_g[2]);
+        std::printf("[ orders ] D=%d %-12s interpolation %.3f %.3f (RMS %.2e %.2e %.2e)  "
+                    "gradient %.3f %.3f\n",
+                    D, describe(set).c_str(), u_coarse, u_fine, e_u[0], e_u[1], e_u[2], g_coarse,
+                    g_fine);
+        // Theory: O(h^2) for the linear-basis fit, O(h) for its gradient. Measured, the
+        // interpolation order approaches 2 from below as dx falls (3D: 1.81 at 12->24 nodes per
+        // unit, 1.92 at 24->48; 2D: 1.94, 1.97 at 32->64->128), so the finest pair must be within
+        // 0.1 of 2 and the order must not fall with resolution.
+        EXPECT_GT(u_fine, 1.9);
+        EXPECT_GT(u_fine, u_coarse - 0.02);
+        EXPECT_GT(g_coarse, 0.9);
+        EXPECT_GT(g_fine, 0.9);
+    }
+}
+
+TEST(MlsFallback, LoneParticleTwoParticlesAndCollinearPointsGiveFiniteCountedFallbacks) {
+    const Real dx = 0.1;
+    const WendlandC2<2> kernel(1.3 * dx);
+    std::vector<Vec2d> x;
+    x.push_back(Vec2d(5.0, 5.0)); // lone particle in a splash
+    x.push_back(Vec2d(8.0, 8.0)); // a pair: fewer than Dim+1 nodes
+    x.push_back(Vec2d(8.0 + 0.7 * dx, 8.0));
+    for (int k = 0; k < 5; ++k) // five collinear nodes
+        x.push_back(Vec2d(1.0 + k * 0.5 * dx, 1.0 + k * 0.5 * dx));
+    for (int k = 0; k < 4; ++k) // nearly collinear (1e-9 dx off)
+        x.push_back(Vec2d(3.0 + k * 0.5 * dx, 3.0 + (k == 2 ? 1e-9 * dx : 0.0)));
+    std::vector<Real> vol(x.size(), dx * dx);
+    NeighborSearch<2> search(kernel.support_radius());
+    NeighborTable t;
+    search.build(x, t);
+    for (const auto& set : all_settings) {
+        MlsShapeFunctions<2> mls;
+        mls.compute(kernel, x, vol, t, set);
+        EXPECT_EQ(mls.fallback_count, static_cast<Index>(x.size())) << describe(set);
+        for (Index i = 0; i < t.num_particles(); ++i) {
+            EXPECT_EQ(mls.fallback[i], 1);
+            Real sN = 0.0;
+            Vec2d sdN = Vec2d::Zero();
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                ASSERT_TRUE(std::isfinite(mls.N[p]));
+                ASSERT_TRUE(mls.dN[p].allFinite());
+                sN += mls.N[p];
+                sdN += mls.dN[p];
+            }
+            // Order 0 still gives a partition of unity and a zero gradient sum.
+            EXPECT_NEAR(sN, 1.0, 1e-14);
+            EXPECT_LT(sdN.norm() * kernel.h(), 1e-12);
+        }
+        EXPECT_EQ(mls.N[t.begin(0)], 1.0); // the lone particle is its own interpolant
+        EXPECT_EQ(mls.dN[t.begin(0)].norm(), 0.0);
+    }
+}
+
+TEST(MlsFallback, CoplanarPointsIn3D) {
+    const Real dx = 0.1;
+    const WendlandC2<3> kernel(1.3 * dx);
+    std::vector<Vec3d> x;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            x.push_back(Vec3d(i * 0.5 * dx, j * 0.5 * dx, 0.0));
+    std::vector<Real> vol(x.size(), dx * dx * dx);
+    NeighborSearch<3> search(kernel.support_radius());
+    NeighborTable t;
+    search.build(x, t);
+    MlsShapeFunctions<3> mls;
+    mls.compute(kernel, x, vol, t, MlsSettings{});
+    EXPECT_EQ(mls.fallback_count, static_cast<Index>(x.size()));
+    for (PairIndex p = 0; p < t.num_pairs(); ++p)
+        ASSERT_TRUE(std::isfinite(mls.N[p]) && mls.dN[p].allFinite());
+}

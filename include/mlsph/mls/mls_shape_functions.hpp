@@ -37,6 +37,7 @@ template <int Dim>
 class MlsShapeFunctions {
 public:
     static constexpr int basis_size = Dim + 1;
+    static constexpr int nsym = basis_size * (basis_size + 1) / 2; ///< distinct entries of M
     using VecD = Vec<Dim>;
     using VecB = Eigen::Matrix<Real, basis_size, 1>;
     using MatB = Eigen::Matrix<Real, basis_size, basis_size>;
@@ -47,10 +48,13 @@ public:
     Index fallback_count = 0;
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.
+    /// With `active`, rows i with active[i] == 0 are skipped (left as they were): work that a
+    /// scene does not need, e.g. wall particles with no fluid within reach.
     template <class Kernel>
     void compute(const Kernel& kernel, const std::vector<VecD>& x, const std::vector<Real>& volume,
                  const NeighborTable& table, const MlsSettings& settings,
-                 const Domain<Dim>& domain = {}) {
+                 const Domain<Dim>& domain = {},
+                 const std::vector<std::uint8_t>* active = nullptr) {
         const Index n = table.num_particles();
         N.resize(static_cast<std::size_t>(table.num_pairs()));
         dN.resize(static_cast<std::size_t>(table.num_pairs()));
@@ -58,7 +62,8 @@ public:
         Index count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
         for (Index i = 0; i < n; ++i)
-            count += compute_row(kernel, x, volume, table, settings, domain, i) ? 0 : 1;
+            if (!active || (*active)[static_cast<std::size_t>(i)])
+                count += compute_row(kernel, x, volume, table, settings, domain, i) ? 0 : 1;
         fallback_count = count;
     }
 
@@ -89,31 +94,64 @@ public:
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
 
         // Pass 1: weights, their gradients and the moments. w and grad w are parked in the
-        // outputs and turned into shape functions in pass 2.
-        MatB M = MatB::Zero();
-        std::array<MatB, Dim> dM;
-        for (auto& m : dM)
-            m.setZero();
-        Real S = 0.0;
-        VecD dS = VecD::Zero();
+        // outputs and turned into shape functions in pass 2. M and dM/dx_d are symmetric: only
+        // the nsym distinct products p_a p_b (a <= b) are accumulated, as one outer product
+        // u [w, grad w^T] per pair (column 0: M, column 1 + d: dM/dx_d).
+        // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
+        // outer-product expression here cost about four times as many instructions).
+        Real acc[nsym][Dim + 1] = {};
         for (Index k = 0; k < count; ++k) {
             const VecD r = r_of(k); // x - x_j
             const Real vj = vol ? v_of(k) : 1.0;
-            const Real w = kernel.value(r.norm()) * vj;
-            const VecD dw = kernel.gradient(r) * vj;
+            const Real q = r.norm();
+            const Real w = kernel.value(q) * vj;
+            const Real dwr = q > 0.0 ? kernel.derivative(q) * vj / q : 0.0;
+            Real wdw[Dim + 1];
+            wdw[0] = w;
+            for (int d = 0; d < Dim; ++d)
+                wdw[1 + d] = dwr * r[d];
             N_out[k] = w;
-            dN_out[k] = dw;
-            VecB pj;
+            for (int d = 0; d < Dim; ++d)
+                dN_out[k][d] = wdw[1 + d];
+            if (w == 0.0) // a pair in the skin, beyond the support: contributes nothing
+                continue;
+            Real pj[basis_size];
             pj[0] = 1.0;
-            pj.template tail<Dim>() = -r * inv_h; // p(x_j - x)
-            const MatB ppT = pj * pj.transpose();
-            M.noalias() += w * ppT;
-            if (full)
+            for (int d = 0; d < Dim; ++d)
+                pj[1 + d] = -r[d] * inv_h; // p(x_j - x)
+            int c = 0;
+            for (int ra = 0; ra < basis_size; ++ra)
+                for (int cb = ra; cb < basis_size; ++cb, ++c) {
+                    const Real u = pj[ra] * pj[cb];
+                    acc[c][0] += u * wdw[0];
+                    if (full)
+                        for (int d = 0; d < Dim; ++d)
+                            acc[c][1 + d] += u * wdw[1 + d];
+                }
+            if (!full)
                 for (int d = 0; d < Dim; ++d)
-                    dM[d].noalias() += dw[d] * ppT;
-            S += w;
-            dS += dw;
+                    acc[0][1 + d] += wdw[1 + d]; // grad S, for the order-0 fallback
         }
+        const Real S = acc[0][0];
+        VecD dS;
+        for (int d = 0; d < Dim; ++d)
+            dS[d] = acc[0][1 + d];
+        auto expand = [&acc](int col) {
+            MatB m;
+            int c = 0;
+            for (int ra = 0; ra < basis_size; ++ra)
+                for (int cb = ra; cb < basis_size; ++cb) {
+                    m(ra, cb) = acc[c][col];
+                    m(cb, ra) = acc[c][col];
+                    ++c;
+                }
+            return m;
+        };
+        const MatB M = expand(0);
+        std::array<MatB, Dim> dM;
+        if (full)
+            for (int d = 0; d < Dim; ++d)
+                dM[d] = expand(1 + d);
 
         MatB Minv;
         const bool weighted = S > 0.0 && std::isfinite(S);

@@ -1002,14 +1002,16 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
     if (!t)
         return;
     const std::string p = "stabilisation";
-    check_keys(
-        c, *t, p,
-        {"mode", "bulk_viscosity", "density_diffusion", "density_reinit_interval", "shifting"});
+    check_keys(c, *t, p,
+               {"mode", "bulk_viscosity", "artificial_viscosity", "tension_clip",
+                "density_diffusion", "density_reinit_interval", "shifting"});
     auto& st = s.stabilisation;
     read_enum<StabilisationMode>(
         c, *t, p, "mode", st.mode,
         {{"stabilised", StabilisationMode::Stabilised}, {"paper", StabilisationMode::Paper}});
     read_number(c, *t, p, "bulk_viscosity", st.bulk_viscosity, non_negative);
+    read_number(c, *t, p, "artificial_viscosity", st.artificial_viscosity, non_negative);
+    read_bool(c, *t, p, "tension_clip", st.tension_clip);
     read_number(c, *t, p, "density_diffusion", st.density_diffusion, non_negative);
     read_int(c, *t, p, "density_reinit_interval", st.density_reinit_interval, 0,
              std::numeric_limits<int>::max(), ">= 0");

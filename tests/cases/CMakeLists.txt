@@ -1,1 +1,67 @@
-# whole-program tests are added here by the solver issue
+# Whole-program tests: mlsph-run on real case files.
+set(RUN $<TARGET_FILE:mlsph-run>)
+
+# Every bad case file gives its message and exit code 2, before any work.
+file(GLOB bad_cases CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/tests/data/cases_bad/*.toml
+  ${PROJECT_SOURCE_DIR}/tests/data/cases_bad_scene/*.toml)
+foreach(c ${bad_cases})
+  get_filename_component(name ${c} NAME_WE)
+  add_test(NAME cli_bad_case.${name}
+    COMMAND ${CMAKE_COMMAND} -DRUN=${RUN} -DCASE=${c} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_bad_case.cmake)
+  set_tests_properties(cli_bad_case.${name} PROPERTIES LABELS "cli" TIMEOUT 120)
+endforeach()
+
+add_test(NAME cli_help COMMAND ${RUN} --help)
+add_test(NAME cli_version COMMAND ${RUN} --version)
+set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "mlsph-run ${PROJECT_VERSION}")
+add_test(NAME cli_missing_file COMMAND ${CMAKE_COMMAND} -DRUN=${RUN}
+  -DCASE=${CMAKE_CURRENT_SOURCE_DIR}/no_such_case.toml -P ${CMAKE_CURRENT_SOURCE_DIR}/run_missing_case.cmake)
+
+# Dry runs of every shipped case: they validate and build their scenes.
+file(GLOB shipped_cases CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.toml)
+foreach(c ${shipped_cases})
+  get_filename_component(name ${c} NAME_WE)
+  add_test(NAME case_dry_run.${name} COMMAND ${RUN} ${c} --dry-run -o ${CMAKE_CURRENT_BINARY_DIR}/dry/${name})
+  set_tests_properties(case_dry_run.${name} PROPERTIES LABELS "cli" TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "estimated steps")
+endforeach()
+
+# The headline case at a coarse resolution, to its end time, and the small 3D dam break; their
+# output is then opened with real readers.
+find_package(Python3 COMPONENTS Interpreter)
+add_test(NAME case_dambreak2fluid_coarse
+  COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml -o ${CMAKE_CURRENT_BINARY_DIR}/dambreak2fluid_coarse
+    --progress lines --set particles.spacing=0.08 --set output.interval=0.25)
+set_tests_properties(case_dambreak2fluid_coarse PROPERTIES LABELS "case" TIMEOUT 600
+  FIXTURES_SETUP dambreak2fluid_output)
+add_test(NAME case_dambreak3d
+  COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/cases/dambreak3d.toml -o ${CMAKE_CURRENT_BINARY_DIR}/dambreak3d --progress lines)
+set_tests_properties(case_dambreak3d PROPERTIES LABELS "case" TIMEOUT 600 FIXTURES_SETUP dambreak3d_output)
+
+# Checks of the run's summary and time series (mass per fluid, energy, particles lost).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME case_dambreak2fluid_coarse_checks
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_case_run.py
+      ${CMAKE_CURRENT_BINARY_DIR}/dambreak2fluid_coarse dambreak2fluid --fluids A B --end 3.0)
+  set_tests_properties(case_dambreak2fluid_coarse_checks PROPERTIES LABELS "case"
+    FIXTURES_REQUIRED dambreak2fluid_output)
+  add_test(NAME case_dambreak3d_checks
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_case_run.py
+      ${CMAKE_CURRENT_BINARY_DIR}/dambreak3d dambreak3d --fluids water --end 0.5)
+  set_tests_properties(case_dambreak3d_checks PROPERTIES LABELS "case" FIXTURES_REQUIRED dambreak3d_output)
+endif()
+
+find_program(PVPYTHON pvpython)
+if(PVPYTHON)
+  foreach(c dambreak2fluid_coarse:dambreak2fluid dambreak3d:dambreak3d)
+    string(REPLACE ":" ";" parts ${c})
+    list(GET parts 0 dir)
+    list(GET parts 1 base)
+    add_test(NAME case_${dir}_paraview
+      COMMAND ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_case_paraview.py
+        ${CMAKE_CURRENT_BINARY_DIR}/${dir} ${base})
+    set_tests_properties(case_${dir}_paraview PROPERTIES LABELS "case;io;nosan"
+      FIXTURES_REQUIRED ${base}_output TIMEOUT 300)
+  endforeach()
+endif()

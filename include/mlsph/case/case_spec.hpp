@@ -38,13 +38,14 @@ struct EosSpec {
     /// other: B = rho0 c0^2 / gamma (gauge Tait form, eq. (12) minus the atmosphere).
     double sound_speed = 0.0;  ///< c0 [m/s]
     double bulk_modulus = 0.0; ///< B [Pa]
-    double background_pressure = 0.0; ///< added to the gauge pressure (0 = free surface traction-free)
+    double background_pressure =
+        0.0; ///< added to the gauge pressure (0 = free surface traction-free)
 };
 
 struct FluidSpec {
     std::string name;
-    double density = 1000.0;  ///< rest density rho0 [kg/m3]
-    double viscosity = 0.0;   ///< dynamic viscosity mu [Pa s]
+    double density = 1000.0; ///< rest density rho0 [kg/m3]
+    double viscosity = 0.0;  ///< dynamic viscosity mu [Pa s]
     EosSpec eos;
     std::vector<RegionSpec> regions;
     std::array<double, 3> initial_velocity{0, 0, 0};
@@ -74,24 +75,31 @@ struct DomainSpec {
 
 struct StabilisationSpec {
     StabilisationMode mode = StabilisationMode::Stabilised;
-    double bulk_viscosity = 0.05;   ///< alpha in q = -alpha rho c0 h div v (added to p)
-    double density_diffusion = 0.1; ///< delta of delta-SPH (Antuono et al. 2010); 0 = off
+    double bulk_viscosity = 0.05; ///< alpha in q = -alpha rho c0 h div v (added to p)
+    /// alpha of Monaghan's (1992) pairwise artificial viscosity; 0 = off. Unlike the MLS bulk
+    /// viscosity it sees the pairwise modes that consistent MLS gradients miss.
+    double artificial_viscosity = 0.05;
+    /// The fluid stress uses max(p, 0) and the density is kept at or above that of zero gauge
+    /// pressure: a free-surface liquid cannot take tension.
+    bool tension_clip = true;
+    double density_diffusion = 0.1;  ///< delta of delta-SPH (Antuono et al. 2010); 0 = off
     int density_reinit_interval = 0; ///< MLS density re-initialisation every N steps; 0 = off
-    double shifting = 0.0;          ///< particle shifting coefficient; 0 = off
+    double shifting = 0.0;           ///< particle shifting coefficient; 0 = off
 };
 
 struct TimeSpec {
     double end_time = 1.0;
-    double cfl = 0.25;        ///< acoustic: dt <= cfl h / (c0 + |v|max)
+    double cfl = 0.25;          ///< acoustic: dt <= cfl h / (c0 + |v|max)
     double viscous_cfl = 0.125; ///< dt <= viscous_cfl rho h^2 / mu
-    double force_cfl = 0.25;  ///< dt <= force_cfl sqrt(h / |a|max)
-    double max_dt = 1.0;      ///< upper bound [s]
-    double min_dt = 0.0;      ///< a step below this stops the run with a diagnosis (0 = 1e-6 of the first dt)
+    double force_cfl = 0.25;    ///< dt <= force_cfl sqrt(h / |a|max)
+    double max_dt = 1.0;        ///< upper bound [s]
+    double min_dt =
+        0.0; ///< a step below this stops the run with a diagnosis (0 = 1e-6 of the first dt)
 };
 
 struct OutputSpec {
     std::string directory = "out";
-    double interval = 0.05;   ///< simulated time between frames [s]; 0 = no frames
+    double interval = 0.05; ///< simulated time between frames [s]; 0 = no frames
     std::vector<std::string> formats{"vtk", "hdf5"};
     std::vector<std::string> fields{"velocity", "density", "pressure", "mass", "fluid"};
     double csv_interval = 0.0; ///< time between CSV rows; 0 = every output frame's interval / 10

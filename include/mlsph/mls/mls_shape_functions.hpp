@@ -31,6 +31,10 @@ struct MlsSettings {
     MlsWeighting weighting = MlsWeighting::Classical;
     MlsDerivative derivative = MlsDerivative::Full;
     Real max_condition = 1e6; ///< 1-norm condition number of M above which order 0 is used
+    /// Fewer nodes than this (with non-zero weight, the point itself included) also fall back
+    /// to order 0: a linear fit through a handful of splash particles is determined but its
+    /// gradients are wild. 0 = 2 (Dim + 1).
+    int min_nodes = 0;
 };
 
 template <int Dim>
@@ -100,6 +104,7 @@ public:
         // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
         // outer-product expression here cost about four times as many instructions).
         Real acc[nsym][Dim + 1] = {};
+        int nodes = 0;
         for (Index k = 0; k < count; ++k) {
             const VecD r = r_of(k); // x - x_j
             const Real vj = vol ? v_of(k) : 1.0;
@@ -115,6 +120,7 @@ public:
                 dN_out[k][d] = wdw[1 + d];
             if (w == 0.0) // a pair in the skin, beyond the support: contributes nothing
                 continue;
+            ++nodes;
             Real pj[basis_size];
             pj[0] = 1.0;
             for (int d = 0; d < Dim; ++d)
@@ -155,7 +161,8 @@ public:
 
         MatB Minv;
         const bool weighted = S > 0.0 && std::isfinite(S);
-        bool ok = weighted;
+        const int min_nodes = settings.min_nodes > 0 ? settings.min_nodes : 2 * (Dim + 1);
+        bool ok = weighted && nodes >= min_nodes;
         if (ok) {
             Real det = 0.0;
             bool invertible = false;

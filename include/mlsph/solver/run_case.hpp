@@ -1,0 +1,66 @@
+#pragma once
+// Running a whole case: scene, solver, output, progress and summary. This is what mlsph-run
+// does after parsing its command line; it is in the library so that tests and other programs
+// can run cases too.
+#include "mlsph/case/case_spec.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mlsph {
+
+struct RunOptions {
+    std::optional<std::filesystem::path> output_directory; ///< overrides [output] directory
+    int threads = 0;                                       ///< 0: OpenMP's default
+    bool dry_run = false; ///< build the scene, print the summary, do not run
+    bool quiet = false;   ///< no progress, only errors and the final summary line
+    /// Progress as a bar rewritten in place (a terminal) or as periodic log lines.
+    enum class Progress { Auto, Bar, Lines, None } progress = Progress::Auto;
+    double log_interval_seconds = 10.0; ///< log lines: at most one per this wall time
+    std::int64_t max_steps = -1;        ///< stop after this many steps (tests); -1: no limit
+};
+
+/// What a run did (also printed as the summary).
+struct RunSummary {
+    int exit_code = 0;
+    std::int64_t steps = 0;
+    double simulated_time = 0.0;
+    double wall_seconds = 0.0;
+    double particle_steps_per_second = 0.0;
+    std::int64_t particles = 0, fluid_particles = 0;
+    std::vector<double> mass_change;   ///< relative, per fluid
+    std::vector<double> volume_change; ///< relative, per fluid
+    double energy_start = 0.0, energy_end = 0.0, energy_max = 0.0;
+    double energy_scale = 0.0; ///< initial potential energy above the lowest fluid particle
+    std::vector<double> momentum;
+    std::int64_t fallbacks = 0;
+    std::int64_t wall_corrections = 0;
+    std::int64_t particles_lost = 0;    ///< non-finite, or inside a wall
+    std::int64_t particles_escaped = 0; ///< left the tank over the top of a wall
+    std::int64_t rejected_steps = 0;
+    double min_wall_distance = 0.0; ///< over the run, in units of dx (walls only)
+    std::int64_t neighbour_builds = 0;
+    double min_dt = 0.0;
+    std::int64_t frames = 0;
+    std::filesystem::path output_directory;
+    std::string error; ///< the diagnosis of a run that stopped
+};
+
+/// Exit codes of mlsph-run.
+enum ExitCode : int {
+    exit_ok = 0,
+    exit_failure = 1,   ///< I/O or internal error
+    exit_bad_input = 2, ///< the case file (or command line) is invalid
+    exit_unstable = 3,  ///< the run stopped itself with a diagnosis (non-finite state, dt collapse)
+};
+
+/// Runs spec; writes output and the CSV time series; prints progress and the summary to `out`
+/// (errors to `err`). Throws CaseError for problems found while building the scene.
+RunSummary run_case(const CaseSpec& spec, const RunOptions& options, std::ostream& out,
+                    std::ostream& err);
+
+} // namespace mlsph

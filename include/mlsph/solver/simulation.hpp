@@ -1,0 +1,671 @@
+#pragma once
+// MLSPH time integration of Cueto-Felgueroso, Colominas, Mosqueira, Navarrina & Casteleiro,
+// "Modelling free-surface flows by a Galerkin based SPH formulation" (2004):
+//   mass (8)      drho_i/dt = -rho_i sum_j v_j . grad N_j(x_i)              (+ delta-SPH term)
+//   momentum (9)  m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j) + m_i g   (sign: see docs)
+//   motion (10)   dx_i/dt = sum_j v_j N_j(x_i)
+//   stress (11)   sigma = -(p + q) I + 2 mu (D - tr(D)/3 I),  q = -alpha rho c0 h div v
+//   EOS (12)      gauge Tait form (TaitEos)
+// with fixed wall particles that take part in the MLS fits (pressure and velocity extrapolated
+// from the fluid, Adami, Hu & Adams 2012, eqs. (22)-(27)), and Monaghan's predictor-corrector.
+// Every loop gathers into the particle it updates, so results do not depend on the thread
+// count. docs/formulation.md derives every term and sign.
+#include "mlsph/case/case_spec.hpp"
+#include "mlsph/core/domain.hpp"
+#include "mlsph/core/particle_set.hpp"
+#include "mlsph/geometry/scene.hpp"
+#include "mlsph/mls/mls_shape_functions.hpp"
+#include "mlsph/neighbors/neighbor_search.hpp"
+#include "mlsph/physics/tait_eos.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mlsph {
+
+/// Per-fluid material.
+struct FluidMaterial {
+    std::string name;
+    TaitEos eos;
+    Real viscosity = 0.0; ///< dynamic, Pa s
+};
+
+/// A run that cannot go on: names the particle, where it is and what went wrong.
+class SimulationError : public std::runtime_error {
+public:
+    explicit SimulationError(const std::string& what) : std::runtime_error(what) {}
+};
+
+/// Settings the solver reads from a CaseSpec (kept separate so tests can build them by hand).
+struct SolverSettings {
+    Real dx = 0.0;
+    Real h = 0.0;
+    MlsSettings mls;
+    WallCondition wall_condition = WallCondition::FreeSlip;
+    Real wall_pressure_floor = 0.0;
+    Real bulk_viscosity = 0.05;       ///< alpha
+    Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
+    bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
+    Real density_diffusion = 0.1;     ///< delta
+    Real cfl = 0.25, viscous_cfl = 0.125, force_cfl = 0.25;
+    Real max_dt = 1.0;
+    Real min_dt = 0.0;
+    Real skin_factor = 0.1;         ///< neighbour skin as a fraction of the support radius
+    Real wall_margin_factor = 0.25; ///< fluid particles are kept this many dx off wall surfaces
+    int reorder_interval = 50;      ///< sort particles by cell every N neighbour rebuilds
+    Vec<3> gravity = Vec<3>(0, -9.81, 0);
+    bool hydrostatic_init = true;
+};
+
+template <int Dim>
+struct GlobalQuantities {
+    Real time = 0.0, dt = 0.0;
+    Real kinetic = 0.0, potential = 0.0, internal = 0.0;
+    Vec<Dim> momentum = Vec<Dim>::Zero();
+    Real angular_momentum = 0.0; ///< z component (2D) or norm (3D)
+    Real max_speed = 0.0;
+    std::vector<Real> mass, volume;         ///< per fluid
+    std::vector<Real> front_min, front_max; ///< per fluid, along x
+    Real total_energy() const { return kinetic + potential + internal; }
+};
+
+template <int Dim, class Kernel>
+class Simulation {
+public:
+    using VecD = Vec<Dim>;
+    using MatD = Mat<Dim>;
+
+    Simulation(Scene<Dim> scene, std::vector<FluidMaterial> fluids, SolverSettings settings)
+        : ps_(std::move(scene.particles)), walls_(std::move(scene.walls)), domain_(scene.domain),
+          fluids_(std::move(fluids)), s_(settings), kernel_(settings.h),
+          search_(kernel_.support_radius(), domain_,
+                  settings.skin_factor * kernel_.support_radius()) {
+        if (!(s_.dx > 0.0) || !(s_.h > 0.0))
+            throw std::invalid_argument("Simulation: dx and h must be positive");
+        for (int k = 0; k < Dim; ++k)
+            g_[k] = s_.gravity[k];
+        viscous_ = false;
+        for (const auto& f : fluids_)
+            viscous_ = viscous_ || f.viscosity > 0.0;
+        c_max_ = 0.0;
+        for (const auto& f : fluids_)
+            c_max_ = std::max(c_max_, f.eos.sound_speed());
+        multi_fluid_ = fluids_.size() > 1;
+        for (const auto& f : fluids_)
+            rho_floor_.push_back(f.eos.density(0.0));
+        initialise_state();
+    }
+
+    // ---- access ----
+    const ParticleSet<Dim>& particles() const { return ps_; }
+    ParticleSet<Dim>& particles() { return ps_; }
+    const NeighborTable& table() const { return table_; }
+    const MlsShapeFunctions<Dim>& shape_functions() const { return mls_; }
+    const std::vector<VecD>& acceleration() const { return acc_; }
+    const std::vector<VecD>& particle_velocity() const { return xdot_; }
+    const std::vector<FluidMaterial>& fluids() const { return fluids_; }
+    const WallGeometry<Dim>& walls() const { return walls_; }
+    const Kernel& kernel() const { return kernel_; }
+    const SolverSettings& settings() const { return s_; }
+    Real time() const { return time_; }
+    Real dt() const { return dt_; }
+    std::int64_t steps() const { return steps_; }
+    std::int64_t neighbour_builds() const { return search_.builds(); }
+    std::int64_t rate_evaluations() const { return evaluations_; }
+    std::int64_t wall_corrections() const { return wall_corrections_; }
+    Index fallbacks() const { return mls_.fallback_count; }
+    std::int64_t fallback_total() const { return fallback_total_; }
+    Real min_dt_seen() const { return min_dt_seen_; }
+    bool viscous() const { return viscous_; }
+    /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
+    Real min_wall_distance() const {
+        Real d = std::numeric_limits<Real>::infinity();
+        if (walls_.empty())
+            return d;
+        for (Index i = 0; i < ps_.size(); ++i)
+            if (ps_.kind[i] == ParticleKind::Fluid)
+                d = std::min(d, walls_.signed_distance(ps_.position[i]));
+        return d;
+    }
+
+    /// Evaluates every rate at the current state (fills acceleration, drho/dt, dx/dt) and the
+    /// stable time step; called by step(), public for tests of the discrete operators.
+    void evaluate_rates() {
+        if (search_.needs_rebuild(ps_.position))
+            search_.build(ps_.position, table_);
+        if (active_built_ != search_.builds())
+            mark_active();
+        update_pressure_and_volume();
+        mls_.compute(kernel_, ps_.position, ps_.volume, table_, s_.mls, domain_, &active_);
+        fallback_total_ += mls_.fallback_count;
+        extrapolate_walls();
+        if (viscous_)
+            rates<true>();
+        else
+            rates<false>();
+        ++evaluations_;
+    }
+
+    /// The time step allowed by the acoustic, viscous and force conditions at the last
+    /// evaluated state.
+    Real stable_dt() const {
+        Real vmax2 = 0.0, amax2 = 0.0;
+        const Index n = ps_.size();
+#pragma omp parallel for schedule(static) reduction(max : vmax2, amax2)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            vmax2 = std::max(vmax2, ps_.velocity[i].squaredNorm());
+            amax2 = std::max(amax2, acc_[i].squaredNorm());
+        }
+        const Real h = s_.h;
+        Real dt = s_.cfl * h / (c_max_ + std::sqrt(vmax2));
+        if (amax2 > 0.0)
+            dt = std::min(dt, s_.force_cfl * std::sqrt(h / std::sqrt(amax2)));
+        for (const auto& f : fluids_)
+            if (f.viscosity > 0.0)
+                dt = std::min(dt, s_.viscous_cfl * f.eos.rest_density() * h * h / f.viscosity);
+        return std::min(dt, s_.max_dt);
+    }
+
+    /// One step of Monaghan's predictor-corrector: rates at t_n, half step, rates at
+    /// t_{n+1/2}; the corrector to t_{n+1/2} followed by the extrapolation y_{n+1} =
+    /// 2 y_{n+1/2} - y_n is written in its equivalent one-line form y_{n+1} = y_n + dt
+    /// f(y_{n+1/2}) (the explicit midpoint rule, second order in dt).
+    /// dt_cap bounds this step (to land on the end time). If the state at the half step asks
+    /// for a step less than half of the one taken (a splash accelerating violently), the step
+    /// is redone from t_n with the smaller dt (at most three times; counted as rejections).
+    void step(Real dt_cap = std::numeric_limits<Real>::infinity()) {
+        maybe_reorder();
+        evaluate_rates();
+        const Real dt_stable = stable_dt();
+        check_dt(dt_stable);
+        Real dt = std::min(dt_stable, dt_cap);
+        const Index n = ps_.size();
+        x0_ = ps_.position;
+        v0_ = ps_.velocity;
+        rho0_ = ps_.density;
+        acc0_ = acc_;
+        drho0_ = drho_;
+        xdot0_ = xdot_;
+        for (int attempt = 0;; ++attempt) {
+            advance(0.5 * dt); // predictor to t + dt/2 with the rates at t
+            evaluate_rates();
+            const Real dt_half = stable_dt();
+            if (dt <= 2.0 * dt_half || attempt == 3)
+                break;
+            ++rejected_;
+            dt = dt_half;
+            check_dt(dt);
+            ps_.position = x0_;
+            ps_.velocity = v0_;
+            ps_.density = rho0_;
+        }
+        dt_ = dt;
+        // corrector: y_{n+1} = y_n + dt f(y_{n+1/2})
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            ps_.velocity[i] = v0_[i] + dt * acc_[i];
+            ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho_[i]);
+            ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot_[i]);
+        }
+        enforce_walls();
+        time_ += dt;
+        ++steps_;
+        min_dt_seen_ = std::min(min_dt_seen_, dt);
+        check_state();
+    }
+
+    std::int64_t rejected_steps() const {
+        return rejected_;
+    }
+
+    GlobalQuantities<Dim> globals() const {
+        GlobalQuantities<Dim> q;
+        q.time = time_;
+        q.dt = dt_;
+        const std::size_t nf = fluids_.size();
+        q.mass.assign(nf, 0.0);
+        q.volume.assign(nf, 0.0);
+        q.front_min.assign(nf, std::numeric_limits<Real>::infinity());
+        q.front_max.assign(nf, -std::numeric_limits<Real>::infinity());
+        for (Index i = 0; i < ps_.size(); ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            const auto f = static_cast<std::size_t>(ps_.fluid[i]);
+            const Real m = ps_.mass[i];
+            const VecD& v = ps_.velocity[i];
+            const VecD& x = ps_.position[i];
+            q.kinetic += 0.5 * m * v.squaredNorm();
+            q.potential -= m * g_.dot(x);
+            q.internal += m * fluids_[f].eos.internal_energy(ps_.density[i]);
+            q.momentum += m * v;
+            if constexpr (Dim == 2)
+                q.angular_momentum += m * (x[0] * v[1] - x[1] * v[0]);
+            q.max_speed = std::max(q.max_speed, v.norm());
+            q.mass[f] += m;
+            q.volume[f] += m / ps_.density[i];
+            q.front_min[f] = std::min(q.front_min[f], x[0]);
+            q.front_max[f] = std::max(q.front_max[f], x[0]);
+        }
+        if constexpr (Dim == 3) {
+            Vec<3> L = Vec<3>::Zero();
+            for (Index i = 0; i < ps_.size(); ++i)
+                if (ps_.kind[i] == ParticleKind::Fluid)
+                    L += ps_.mass[i] * ps_.position[i].cross(ps_.velocity[i]);
+            q.angular_momentum = L.norm();
+        }
+        return q;
+    }
+
+    /// Invariants of the MLS velocity gradient at the last evaluated state, per particle:
+    /// divergence, vorticity (z component in 2D, magnitude in 3D) and shear rate
+    /// sqrt(2 D':D'). Computed on demand (for output), not in the time loop.
+    void velocity_gradient_invariants(std::vector<Real>& divergence, std::vector<Real>& vorticity,
+                                      std::vector<Real>& shear_rate) const {
+        const Index n = ps_.size();
+        divergence.assign(static_cast<std::size_t>(n), 0.0);
+        vorticity.assign(static_cast<std::size_t>(n), 0.0);
+        shear_rate.assign(static_cast<std::size_t>(n), 0.0);
+        if (table_.num_particles() != n || mls_.dN.size() != table_.neighbors.size())
+            return;
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            MatD L = MatD::Zero();
+            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p)
+                L.noalias() +=
+                    (vel_kin_[table_.neighbors[p]] - vel_kin_[i]) * mls_.dN[p].transpose();
+            const MatD D = 0.5 * (L + L.transpose());
+            const MatD Dd = D - (D.trace() / 3.0) * MatD::Identity();
+            divergence[i] = L.trace();
+            if constexpr (Dim == 2)
+                vorticity[i] = L(1, 0) - L(0, 1);
+            else
+                vorticity[i] =
+                    Vec<3>(L(2, 1) - L(1, 2), L(0, 2) - L(2, 0), L(1, 0) - L(0, 1)).norm();
+            shear_rate[i] = std::sqrt(2.0 * Dd.cwiseProduct(Dd).sum());
+        }
+    }
+
+    /// Restores a saved state (restart): time, step count and the last dt.
+    void set_clock(Real time, std::int64_t steps, Real dt) {
+        time_ = time;
+        steps_ = steps;
+        dt_ = dt;
+    }
+
+private:
+    // ---- set-up ----
+    void initialise_state() {
+        const Index n = ps_.size();
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] == ParticleKind::Fluid &&
+                (ps_.fluid[i] < 0 || ps_.fluid[i] >= static_cast<std::int32_t>(fluids_.size())))
+                throw std::invalid_argument("Simulation: fluid particle with an unknown fluid id");
+        }
+        // Wall normals (pointing into the fluid) for the mirrored wall kinematics.
+        wall_normal_.assign(static_cast<std::size_t>(n), VecD::Zero());
+        if (!walls_.empty())
+            for (Index i = 0; i < n; ++i)
+                if (ps_.kind[i] == ParticleKind::Wall)
+                    wall_normal_[i] = walls_.outward_normal(ps_.position[i]);
+        // Hydrostatic start: p = rho0 |g| (height of the fluid's top - height), per fluid.
+        const Real gnorm = g_.norm();
+        if (s_.hydrostatic_init && gnorm > 0.0) {
+            const VecD up = -g_ / gnorm;
+            std::vector<Real> top(fluids_.size(), -std::numeric_limits<Real>::infinity());
+            for (Index i = 0; i < n; ++i)
+                if (ps_.kind[i] == ParticleKind::Fluid)
+                    top[ps_.fluid[i]] = std::max(top[ps_.fluid[i]], up.dot(ps_.position[i]));
+            for (Index i = 0; i < n; ++i) {
+                if (ps_.kind[i] != ParticleKind::Fluid)
+                    continue;
+                const auto& eos = fluids_[ps_.fluid[i]].eos;
+                const Real depth = top[ps_.fluid[i]] + 0.5 * s_.dx - up.dot(ps_.position[i]);
+                const Real p = eos.rest_density() * gnorm * depth + eos.background();
+                ps_.density[i] = eos.density(p);
+                // The mass follows the density so that V = m / rho stays the lattice volume:
+                // with m = rho0 V the volumes would disagree with the particle spacing by the
+                // hydrostatic compression (about g H / c0^2, 1 % at the bottom at Mach 0.1),
+                // and the nodal quadrature of (9) would be out of balance by as much.
+                ps_.mass[i] = ps_.density[i] * ps_.volume[i];
+            }
+        }
+        wall_corrections_ = 0;
+        enforce_walls();
+        wall_corrections_ = 0; // the initial lattice never needs a correction; start the count
+        acc_.assign(static_cast<std::size_t>(n), VecD::Zero());
+        xdot_.assign(static_cast<std::size_t>(n), VecD::Zero());
+        drho_.assign(static_cast<std::size_t>(n), 0.0);
+        div_.assign(static_cast<std::size_t>(n), 0.0);
+        stress_.assign(static_cast<std::size_t>(n), MatD::Zero());
+        vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
+        mu_.assign(static_cast<std::size_t>(n), 0.0);
+    }
+
+    // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
+    // a step, where the integrator holds no per-particle state of its own.
+    void maybe_reorder() {
+        if (s_.reorder_interval <= 0 || !search_.needs_rebuild(ps_.position))
+            return;
+        if (rebuilds_since_sort_++ % s_.reorder_interval != 0)
+            return;
+        const std::vector<Index> perm = search_.cell_order(ps_.position);
+        ps_.reorder(perm);
+        ParticleSet<Dim>::apply_permutation(wall_normal_, perm);
+        // The table refers to the old order: force a rebuild.
+        search_.build(ps_.position, table_);
+    }
+
+    // A particle takes part in the rates if it is fluid or a wall particle with fluid within
+    // reach of the table; every wall particle in some fluid particle's row is active, so no
+    // inactive row is ever read. Refreshed after each neighbour build.
+    void mark_active() {
+        const Index n = ps_.size();
+        active_.assign(static_cast<std::size_t>(n), 0);
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            bool a = ps_.kind[i] == ParticleKind::Fluid;
+            for (PairIndex p = table_.begin(i); !a && p < table_.end(i); ++p)
+                a = ps_.kind[table_.neighbors[p]] == ParticleKind::Fluid;
+            active_[i] = a ? 1 : 0;
+        }
+        active_built_ = search_.builds();
+    }
+
+    void update_pressure_and_volume() {
+        const Index n = ps_.size();
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            const auto& eos = fluids_[ps_.fluid[i]].eos;
+            ps_.pressure[i] = eos.pressure(ps_.density[i]);
+            ps_.volume[i] = ps_.mass[i] / ps_.density[i];
+        }
+    }
+
+    // Wall pressure (Adami et al. 2012, eq. (27)) including gravity (static walls: no wall
+    // acceleration), clipped below at the floor; wall velocity for the kinematic terms is the
+    // fluid velocity extrapolated to the wall and mirrored: normal part reversed (free slip) or
+    // the whole vector reversed (no slip), so that a wall neither drags the first fluid layer
+    // nor lets it through (docs/formulation.md, "Walls").
+    void extrapolate_walls() {
+        const Index n = ps_.size();
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] == ParticleKind::Fluid) {
+                vel_kin_[i] = ps_.velocity[i];
+                mu_[i] = fluids_[ps_.fluid[i]].viscosity;
+                continue;
+            }
+            if (!active_[i]) { // out of reach of every fluid particle: at rest, no pressure
+                ps_.pressure[i] = 0.0;
+                vel_kin_[i].setZero();
+                mu_[i] = 0.0;
+                continue;
+            }
+            Real sw = 0.0, sp = 0.0, smu = 0.0;
+            VecD srho = VecD::Zero(), sv = VecD::Zero();
+            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                const Index j = table_.neighbors[p];
+                if (ps_.kind[j] != ParticleKind::Fluid)
+                    continue;
+                const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
+                const Real w = kernel_.value(r.norm());
+                sw += w;
+                sp += ps_.pressure[j] * w;
+                srho += ps_.density[j] * r * w;
+                sv += ps_.velocity[j] * w;
+                smu += fluids_[ps_.fluid[j]].viscosity * w;
+            }
+            if (sw <= 0.0) {
+                ps_.pressure[i] = 0.0;
+                vel_kin_[i].setZero();
+                mu_[i] = 0.0;
+                continue;
+            }
+            ps_.pressure[i] = std::max(s_.wall_pressure_floor, (sp + g_.dot(srho)) / sw);
+            const VecD v = sv / sw;
+            const VecD& nrm = wall_normal_[i];
+            if (s_.wall_condition == WallCondition::NoSlip)
+                vel_kin_[i] = -v;
+            else
+                vel_kin_[i] = v - 2.0 * v.dot(nrm) * nrm;
+            mu_[i] = smu / sw;
+        }
+    }
+
+    template <bool Viscous>
+    void rates() {
+        const Index n = ps_.size();
+        const Real h = s_.h;
+        const Real alpha = s_.bulk_viscosity;
+        // Pass 1: velocity divergence (and gradient), then the stress of every particle.
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (!active_[i])
+                continue;
+            const VecD vi = vel_kin_[i];
+            Real div = 0.0;
+            MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
+            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                const Index j = table_.neighbors[p];
+                const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
+                div += dv.dot(mls_.dN[p]);
+                if constexpr (Viscous)
+                    L.noalias() += dv * mls_.dN[p].transpose();
+            }
+            div_[i] = div;
+            Real pq = ps_.pressure[i];
+            if (s_.clip_tension && ps_.kind[i] == ParticleKind::Fluid)
+                pq = std::max(pq, 0.0);
+            if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0) {
+                const auto& eos = fluids_[ps_.fluid[i]].eos;
+                pq += -alpha * ps_.density[i] * eos.sound_speed() * h * div;
+            }
+            MatD sigma = -pq * MatD::Identity();
+            if constexpr (Viscous) {
+                const MatD D = 0.5 * (L + L.transpose());
+                sigma += 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
+            }
+            stress_[i] = sigma;
+        }
+        // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
+        const Real delta = s_.density_diffusion;
+        const Real alpha_av = s_.artificial_viscosity;
+        const Real eta2 = 0.01 * h * h;
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid) {
+                acc_[i].setZero();
+                drho_[i] = 0.0;
+                xdot_[i].setZero();
+                continue;
+            }
+            VecD f = VecD::Zero(), xd = VecD::Zero();
+            Real diff = 0.0;
+            const std::int32_t fi = ps_.fluid[i];
+            const auto& eos = fluids_[fi].eos;
+            const Real rho_i = ps_.density[i];
+            const Real c2 = eos.sound_speed() * eos.sound_speed();
+            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                const Index j = table_.neighbors[p];
+                // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
+                f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
+                xd += mls_.N[p] * vel_kin_[j];
+                if (alpha_av > 0.0 && j != i) {
+                    // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
+                    // a pairwise, antisymmetric, central force, so linear and angular momentum
+                    // are kept; acting on receding pairs too, it also damps the shear between
+                    // particle layers that consistent MLS gradients do not see.
+                    const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
+                    const Real vr = (vel_kin_[i] - vel_kin_[j]).dot(r);
+                    {
+                        const bool wall = ps_.kind[j] != ParticleKind::Fluid;
+                        const Real rho_j = wall ? rho_i : ps_.density[j];
+                        const Real c_j =
+                            wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
+                        const Real mu_ij = h * vr / (r.squaredNorm() + eta2);
+                        const Real pi_ij = -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
+                                           (0.5 * (rho_i + rho_j));
+                        const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
+                        f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * kernel_.gradient(r);
+                    }
+                }
+                if (delta > 0.0 && j != i && ps_.kind[j] == ParticleKind::Fluid &&
+                    (!multi_fluid_ || ps_.fluid[j] == fi)) {
+                    // Molteni & Colagrossi (2009) / Antuono et al. (2010) diffusion, hydrostatic
+                    // part removed (drho_H = rho0 g . r / c0^2), symmetric kernel gradient.
+                    const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
+                    const Real drh = eos.rest_density() * g_.dot(-r) / c2; // rho_H,j - rho_H,i
+                    const Real psi = 2.0 * ((ps_.density[j] - rho_i) - drh);
+                    const VecD gw = kernel_.gradient(r);
+                    diff += psi * ps_.volume[j] * (-r).dot(gw) / (r.squaredNorm() + eta2);
+                }
+            }
+            acc_[i] = f / ps_.mass[i] + g_;
+            drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
+            xdot_[i] = xd;
+        }
+    }
+
+    // Without tension (clip_tension) a liquid cannot expand below the density of zero gauge
+    // pressure: an expanding splash would otherwise keep losing density, and when it rejoins
+    // the bulk its inflated volume V = m / rho would kick its neighbours through (9).
+    Real bounded_density(Index i, Real rho) const {
+        if (!s_.clip_tension)
+            return rho;
+        return std::max(rho, rho_floor_[static_cast<std::size_t>(ps_.fluid[i])]);
+    }
+
+    void advance(Real dt) {
+        const Index n = ps_.size();
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            ps_.velocity[i] = v0_[i] + dt * acc0_[i];
+            ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho0_[i]);
+            ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot0_[i]);
+        }
+        enforce_walls();
+    }
+
+    // The no-penetration guarantee: a fluid particle closer than margin to a wall surface is
+    // put back at distance margin and its velocity component into the wall removed.
+    void enforce_walls() {
+        if (walls_.empty())
+            return;
+        const Real margin = s_.wall_margin_factor * s_.dx;
+        const Index n = ps_.size();
+        std::int64_t moved = 0;
+#pragma omp parallel for schedule(static) reduction(+ : moved)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            VecD& x = ps_.position[i];
+            if (walls_.push_out(x, margin)) {
+                ++moved;
+                const VecD nrm = walls_.outward_normal(x);
+                const Real vn = ps_.velocity[i].dot(nrm);
+                if (vn < 0.0)
+                    ps_.velocity[i] -= vn * nrm;
+            }
+        }
+        wall_corrections_ += moved;
+    }
+
+    void check_dt(Real dt) {
+        if (steps_ == 0 && first_dt_ == 0.0)
+            first_dt_ = dt;
+        const Real floor = s_.min_dt > 0.0 ? s_.min_dt : 1e-6 * first_dt_;
+        if (!(dt > floor) || !std::isfinite(dt)) {
+            std::ostringstream os;
+            os << "time step collapsed at t = " << time_ << " (step " << steps_ << "): dt = " << dt
+               << " below the floor " << floor << "; " << describe_worst_acceleration();
+            throw SimulationError(os.str());
+        }
+    }
+
+    std::string describe_worst_acceleration() const {
+        Index worst = -1;
+        Real amax = -1.0;
+        for (Index i = 0; i < ps_.size(); ++i)
+            if (ps_.kind[i] == ParticleKind::Fluid && acc_[i].norm() > amax) {
+                amax = acc_[i].norm();
+                worst = i;
+            }
+        if (worst < 0)
+            return "no fluid particle";
+        std::ostringstream os;
+        os << "largest acceleration " << amax << " m/s2 at particle id " << ps_.id[worst] << " at ("
+           << ps_.position[worst].transpose() << ")";
+        return os.str();
+    }
+
+    void check_state() const {
+        for (Index i = 0; i < ps_.size(); ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            const char* what = nullptr;
+            if (!ps_.position[i].allFinite())
+                what = "position";
+            else if (!ps_.velocity[i].allFinite())
+                what = "velocity";
+            else if (!std::isfinite(ps_.density[i]) || !(ps_.density[i] > 0.0))
+                what = "density";
+            if (what) {
+                std::ostringstream os;
+                os << what << " of particle id " << ps_.id[i] << " (fluid "
+                   << fluids_[ps_.fluid[i]].name
+                   << ") became non-finite or non-positive at t = " << time_ << " (step " << steps_
+                   << "), last position (" << x0_[i].transpose()
+                   << "); at the last evaluation: density rate " << drho_[i] << " from " << rho0_[i]
+                   << " kg/m3, MLS divergence " << div_[i] << " 1/s, acceleration "
+                   << acc_[i].norm() << " m/s2, " << table_.row_size(i) << " neighbours"
+                   << (mls_.fallback[i] ? " (order-0 fallback)" : "") << ", dt " << dt_;
+                throw SimulationError(os.str());
+            }
+        }
+    }
+
+    ParticleSet<Dim> ps_;
+    WallGeometry<Dim> walls_;
+    Domain<Dim> domain_;
+    std::vector<FluidMaterial> fluids_;
+    SolverSettings s_;
+    Kernel kernel_;
+    NeighborSearch<Dim> search_;
+    NeighborTable table_;
+    MlsShapeFunctions<Dim> mls_;
+    VecD g_ = VecD::Zero();
+    bool viscous_ = false, multi_fluid_ = false;
+    Real c_max_ = 0.0;
+
+    std::vector<VecD> acc_, xdot_, vel_kin_, wall_normal_;
+    std::vector<std::uint8_t> active_;
+    std::vector<Real> rho_floor_; ///< per fluid: the density of zero gauge pressure
+    std::int64_t active_built_ = -1;
+    std::vector<Real> drho_, div_, mu_;
+    std::vector<MatD> stress_;
+    std::vector<VecD> x0_, v0_, acc0_, xdot0_;
+    std::vector<Real> rho0_, drho0_;
+
+    Real time_ = 0.0, dt_ = 0.0, first_dt_ = 0.0;
+    Real min_dt_seen_ = std::numeric_limits<Real>::infinity();
+    std::int64_t steps_ = 0, evaluations_ = 0, wall_corrections_ = 0, fallback_total_ = 0;
+    std::int64_t rebuilds_since_sort_ = 0, rejected_ = 0;
+};
+
+} // namespace mlsph

@@ -1,0 +1,607 @@
+// run_case: the CaseSpec -> scene -> Simulation<Dim, Kernel> -> writers pipeline, with
+// progress, probes, the CSV time series and the end-of-run summary.
+#include "mlsph/solver/run_case.hpp"
+
+#include "mlsph/case/case_error.hpp"
+#include "mlsph/geometry/scene.hpp"
+#include "mlsph/io/csv_writer.hpp"
+#include "mlsph/io/hdf5_writer.hpp"
+#include "mlsph/io/output_frame.hpp"
+#include "mlsph/io/vtk_writer.hpp"
+#include "mlsph/kernels/kernels.hpp"
+#include "mlsph/solver/simulation.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+namespace mlsph {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+SolverSettings make_settings(const CaseSpec& spec) {
+    SolverSettings s;
+    s.dx = spec.spacing;
+    s.h = spec.h_over_dx * spec.spacing;
+    s.mls.weighting = spec.mls_weighting;
+    s.mls.derivative = spec.mls_derivative;
+    s.mls.max_condition = spec.mls_max_condition;
+    s.wall_condition = spec.walls.condition;
+    s.wall_pressure_floor = spec.walls.pressure_floor;
+    const bool paper = spec.stabilisation.mode == StabilisationMode::Paper;
+    s.bulk_viscosity = paper ? 0.0 : spec.stabilisation.bulk_viscosity;
+    s.density_diffusion = paper ? 0.0 : spec.stabilisation.density_diffusion;
+    s.artificial_viscosity = paper ? 0.0 : spec.stabilisation.artificial_viscosity;
+    s.clip_tension = paper ? false : spec.stabilisation.tension_clip;
+    s.cfl = spec.time.cfl;
+    s.viscous_cfl = spec.time.viscous_cfl;
+    s.force_cfl = spec.time.force_cfl;
+    s.max_dt = spec.time.max_dt;
+    s.min_dt = spec.time.min_dt;
+    s.gravity = Vec<3>(spec.gravity[0], spec.gravity[1], spec.gravity[2]);
+    s.hydrostatic_init = true;
+    for (const auto& f : spec.fluids)
+        s.hydrostatic_init = s.hydrostatic_init && f.hydrostatic_init;
+    return s;
+}
+
+std::vector<FluidMaterial> make_materials(const CaseSpec& spec) {
+    std::vector<FluidMaterial> m;
+    for (const auto& f : spec.fluids)
+        m.push_back({f.name,
+                     TaitEos(f.density, f.eos.bulk_modulus, f.eos.gamma, f.eos.background_pressure),
+                     f.viscosity});
+    return m;
+}
+
+std::string human_bytes(double b) {
+    const char* unit[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+    int u = 0;
+    while (b >= 1024.0 && u < 4) {
+        b /= 1024.0;
+        ++u;
+    }
+    return fmt::format("{:.1f} {}", b, unit[u]);
+}
+
+std::string human_seconds(double s) {
+    if (!std::isfinite(s) || s < 0)
+        return "?";
+    if (s < 60)
+        return fmt::format("{:.0f}s", s);
+    if (s < 3600)
+        return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60.0));
+    return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60.0));
+}
+
+template <int Dim, class Kernel>
+class Runner {
+public:
+    Runner(const CaseSpec& spec, const RunOptions& opt, std::ostream& out, std::ostream& err)
+        : spec_(spec), opt_(opt), out_(out), err_(err) {}
+
+    RunSummary run() {
+        RunSummary sum;
+        Scene<Dim> scene = build_scene<Dim>(spec_);
+        const double estimated_bytes = scene.estimated_bytes;
+        const std::vector<Index> fluid_counts = scene.fluid_counts;
+        const Index wall_count = scene.wall_count;
+        const int wall_layers = scene.wall_layers;
+        const Real dx = spec_.spacing;
+        sim_ = std::make_unique<Simulation<Dim, Kernel>>(std::move(scene), make_materials(spec_),
+                                                         make_settings(spec_));
+        auto& sim = *sim_;
+        sim.evaluate_rates();
+        const Real dt0 = std::min(sim.stable_dt(), spec_.time.end_time);
+        sum.particles = sim.particles().size();
+        sum.fluid_particles = sum.particles - wall_count;
+        sum.output_directory = opt_.output_directory
+                                   ? *opt_.output_directory
+                                   : std::filesystem::path(spec_.output.directory);
+
+        if (!opt_.quiet || opt_.dry_run) {
+            fmt::print(out_, "mlsph-run: case '{}' ({}D), {}\n", spec_.name, Dim,
+                       spec_.source_file);
+            for (std::size_t f = 0; f < spec_.fluids.size(); ++f) {
+                const auto& fl = spec_.fluids[f];
+                fmt::print(
+                    out_,
+                    "  fluid {:<12} {:>9} particles  rho0 {:g} kg/m3  mu {:g} Pa s  c0 {:.4g} "
+                    "m/s  B {:.4g} Pa\n",
+                    fl.name, fluid_counts[f], fl.density, fl.viscosity, fl.eos.sound_speed,
+                    fl.eos.bulk_modulus);
+            }
+            fmt::print(out_, "  walls              {:>9} particles  ({} layers)\n", wall_count,
+                       wall_layers);
+            fmt::print(out_, "  dx {:g} m  h {:g} m  kernel {}  MLS {} / {} derivative  mode {}\n",
+                       dx, sim.settings().h, Kernel::name,
+                       spec_.mls_weighting == MlsWeighting::Classical ? "W" : "W_V",
+                       spec_.mls_derivative == MlsDerivative::Full ? "full" : "diffuse",
+                       spec_.stabilisation.mode == StabilisationMode::Paper ? "paper"
+                                                                            : "stabilised");
+            fmt::print(out_,
+                       "  end time {:g} s  first dt {:.3e} s  estimated steps {:.0f}  estimated "
+                       "memory {}  threads {}\n",
+                       spec_.time.end_time, dt0, std::ceil(spec_.time.end_time / dt0),
+                       human_bytes(estimated_bytes), omp_get_max_threads());
+            fmt::print(out_, "  output {}\n", sum.output_directory.string());
+        }
+        if (opt_.dry_run)
+            return sum;
+
+        open_outputs(sum.output_directory);
+        const auto q0 = sim.globals();
+        sum.energy_start = q0.total_energy();
+        sum.energy_max = sum.energy_start;
+        sum.energy_scale = potential_energy_scale();
+        std::vector<Real> mass0 = q0.mass, vol0 = q0.volume;
+
+        const Real end = spec_.time.end_time;
+        const Real out_dt = spec_.output.interval;
+        const Real csv_dt = spec_.output.csv_interval > 0.0 ? spec_.output.csv_interval
+                            : out_dt > 0.0                  ? out_dt / 10.0
+                                                            : end / 1000.0;
+        Real next_frame = 0.0, next_csv = 0.0;
+        write_outputs(next_frame, next_csv, out_dt, csv_dt, true);
+
+        const auto t_start = Clock::now();
+        auto last_log = t_start;
+        const bool bar = opt_.progress == RunOptions::Progress::Bar ||
+                         (opt_.progress == RunOptions::Progress::Auto && isatty(STDERR_FILENO));
+        std::int64_t lost = 0;
+        Real min_wall = std::numeric_limits<Real>::infinity();
+        try {
+            while (sim.time() < end * (1.0 - 1e-12)) {
+                if (opt_.max_steps >= 0 && sim.steps() >= opt_.max_steps)
+                    break;
+                sim.step(end - sim.time());
+                const auto q = sim.globals();
+                sum.energy_max = std::max(sum.energy_max, q.total_energy());
+                min_wall = std::min(min_wall, sim.min_wall_distance());
+                write_outputs(next_frame, next_csv, out_dt, csv_dt, false);
+                const auto now = Clock::now();
+                const double since = std::chrono::duration<double>(now - last_log).count();
+                if (!opt_.quiet && opt_.progress != RunOptions::Progress::None &&
+                    (bar ? since > 0.5 : since > opt_.log_interval_seconds)) {
+                    last_log = now;
+                    progress(bar, std::chrono::duration<double>(now - t_start).count());
+                }
+            }
+        } catch (const SimulationError& e) {
+            sum.exit_code = exit_unstable;
+            sum.error = e.what();
+        }
+        if (bar && !opt_.quiet && opt_.progress != RunOptions::Progress::None)
+            fmt::print(err_, "\n");
+        const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+        // The final state is written unless the run failed (a failed state may hold NaN).
+        if (sum.exit_code == exit_ok)
+            write_outputs(next_frame, next_csv, out_dt, csv_dt, true);
+
+        const auto q = sim.globals();
+        lost = count_lost();
+        sum.particles_escaped = count_escaped();
+        sum.steps = sim.steps();
+        sum.simulated_time = sim.time();
+        sum.wall_seconds = wall;
+        sum.particle_steps_per_second =
+            wall > 0 ? static_cast<double>(sum.particles) * static_cast<double>(sum.steps) / wall
+                     : 0;
+        for (std::size_t f = 0; f < q.mass.size(); ++f) {
+            sum.mass_change.push_back((q.mass[f] - mass0[f]) / mass0[f]);
+            sum.volume_change.push_back((q.volume[f] - vol0[f]) / vol0[f]);
+        }
+        sum.energy_end = q.total_energy();
+        for (int k = 0; k < Dim; ++k)
+            sum.momentum.push_back(q.momentum[k]);
+        sum.fallbacks = sim.fallback_total();
+        sum.wall_corrections = sim.wall_corrections();
+        sum.particles_lost = lost;
+        sum.min_wall_distance = std::isfinite(min_wall) ? min_wall / dx : 0.0;
+        sum.neighbour_builds = sim.neighbour_builds();
+        sum.rejected_steps = sim.rejected_steps();
+        sum.min_dt = sim.min_dt_seen();
+        sum.frames = frames_;
+        print_summary(sum);
+        write_summary_json(sum);
+        return sum;
+    }
+
+private:
+    void open_outputs(const std::filesystem::path& dir) {
+        const auto& f = spec_.output.formats;
+        if (std::find(f.begin(), f.end(), "vtk") != f.end())
+            vtk_ = std::make_unique<VtkSeriesWriter>(dir, spec_.name);
+        if (std::find(f.begin(), f.end(), "hdf5") != f.end())
+            h5_ = std::make_unique<Hdf5SeriesWriter>(dir, spec_.name);
+        std::vector<std::string> cols{
+            "time",        "dt", "step", "kinetic_energy", "potential_energy", "internal_energy",
+            "total_energy"};
+        const char* axis[] = {"x", "y", "z"};
+        for (int k = 0; k < Dim; ++k)
+            cols.push_back(std::string("momentum_") + axis[k]);
+        cols.push_back("angular_momentum");
+        cols.push_back("max_speed");
+        for (const auto& fl : spec_.fluids) {
+            cols.push_back("mass_" + fl.name);
+            cols.push_back("volume_" + fl.name);
+            cols.push_back("front_min_x_" + fl.name);
+            cols.push_back("front_max_x_" + fl.name);
+        }
+        for (const auto& p : spec_.point_probes) {
+            cols.push_back("p_" + p.name);
+            for (int k = 0; k < Dim; ++k)
+                cols.push_back(std::string("v") + axis[k] + "_" + p.name);
+        }
+        for (const auto& l : spec_.line_probes)
+            cols.push_back("height_" + l.name);
+        cols.push_back("mls_fallbacks");
+        cols.push_back("wall_corrections");
+        csv_ = std::make_unique<CsvTimeSeries>(dir / (spec_.name + "_globals.csv"), cols);
+    }
+
+    void write_outputs(Real& next_frame, Real& next_csv, Real out_dt, Real csv_dt, bool force) {
+        auto& sim = *sim_;
+        const Real t = sim.time();
+        const Real eps = 1e-9 * std::max<Real>(1.0, spec_.time.end_time);
+        if (force || t >= next_csv - eps) {
+            csv_row();
+            while (next_csv <= t + eps)
+                next_csv += csv_dt;
+        }
+        if (out_dt > 0.0 && (t >= next_frame - eps || (force && t > last_frame_time_))) {
+            frame();
+            while (next_frame <= t + eps)
+                next_frame += out_dt;
+        }
+    }
+
+    void frame() {
+        auto& sim = *sim_;
+        std::vector<std::string> base;
+        bool want_fallback = false, want_grad = false;
+        for (const auto& f : spec_.output.fields) {
+            if (f == "fallback")
+                want_fallback = true;
+            else if (f == "velocity_gradient")
+                want_grad = true;
+            else
+                base.push_back(f);
+        }
+        const auto& ps = sim.particles();
+        OutputFrame fr = make_frame(ps, sim.time(), sim.steps(), base, spec_.output.write_walls);
+        std::vector<std::size_t> sel;
+        for (std::size_t i = 0; i < static_cast<std::size_t>(ps.size()); ++i)
+            if (spec_.output.write_walls || ps.kind[i] == ParticleKind::Fluid)
+                sel.push_back(i);
+        if (want_fallback) {
+            const auto& fb = sim.shape_functions().fallback;
+            std::vector<std::int32_t> v(sel.size(), 0);
+            for (std::size_t k = 0; k < sel.size(); ++k)
+                v[k] = fb.size() == static_cast<std::size_t>(ps.size()) ? fb[sel[k]] : 0;
+            fr.add_int("mls_fallback", v);
+        }
+        if (want_grad) {
+            std::vector<Real> div, vort, shear;
+            sim.velocity_gradient_invariants(div, vort, shear);
+            auto pick = [&](const std::vector<Real>& a) {
+                std::vector<double> v(sel.size());
+                for (std::size_t k = 0; k < sel.size(); ++k)
+                    v[k] = a[sel[k]];
+                return v;
+            };
+            fr.add_scalar("velocity_divergence", pick(div));
+            fr.add_scalar("vorticity", pick(vort));
+            fr.add_scalar("shear_rate", pick(shear));
+        }
+        if (vtk_)
+            vtk_->write(fr);
+        if (h5_)
+            h5_->write(fr);
+        ++frames_;
+        last_frame_time_ = sim.time();
+    }
+
+    void csv_row() {
+        auto& sim = *sim_;
+        const auto q = sim.globals();
+        std::vector<double> row{q.time,          q.dt,        static_cast<double>(sim.steps()),
+                                q.kinetic,       q.potential, q.internal,
+                                q.total_energy()};
+        for (int k = 0; k < Dim; ++k)
+            row.push_back(q.momentum[k]);
+        row.push_back(q.angular_momentum);
+        row.push_back(q.max_speed);
+        for (std::size_t f = 0; f < spec_.fluids.size(); ++f) {
+            row.push_back(q.mass[f]);
+            row.push_back(q.volume[f]);
+            row.push_back(std::isfinite(q.front_min[f]) ? q.front_min[f] : 0.0);
+            row.push_back(std::isfinite(q.front_max[f]) ? q.front_max[f] : 0.0);
+        }
+        const auto& ps = sim.particles();
+        const Kernel& W = sim.kernel();
+        const Real R = W.support_radius();
+        for (const auto& pr : spec_.point_probes) {
+            // Kernel-weighted (Shepard) average of the fluid particles around the probe: a probe
+            // on a wall sees only the fluid side; a dry probe reads 0.
+            Vec<Dim> x;
+            for (int k = 0; k < Dim; ++k)
+                x[k] = pr.position[k];
+            Real sw = 0, sp = 0;
+            Vec<Dim> sv = Vec<Dim>::Zero();
+            for (Index i = 0; i < ps.size(); ++i) {
+                if (ps.kind[i] != ParticleKind::Fluid)
+                    continue;
+                const Real r = (ps.position[i] - x).norm();
+                if (r >= R)
+                    continue;
+                const Real w = W.value(r);
+                sw += w;
+                sp += w * ps.pressure[i];
+                sv += w * ps.velocity[i];
+            }
+            row.push_back(sw > 0 ? sp / sw : 0.0);
+            for (int k = 0; k < Dim; ++k)
+                row.push_back(sw > 0 ? sv[k] / sw : 0.0);
+        }
+        for (const auto& lp : spec_.line_probes) {
+            Vec<Dim> a, b;
+            for (int k = 0; k < Dim; ++k) {
+                a[k] = lp.start[k];
+                b[k] = lp.end[k];
+            }
+            const Vec<Dim> u = b - a;
+            const Real L = u.norm();
+            const Vec<Dim> e = u / L;
+            Real height = 0.0;
+            for (Index i = 0; i < ps.size(); ++i) {
+                if (ps.kind[i] != ParticleKind::Fluid)
+                    continue;
+                const Vec<Dim> d = ps.position[i] - a;
+                const Real s = d.dot(e);
+                if (s < 0.0 || s > L)
+                    continue;
+                if ((d - s * e).norm() <= sim.settings().h)
+                    height = std::max(height, s + 0.5 * spec_.spacing);
+            }
+            row.push_back(std::min(height, L));
+        }
+        row.push_back(static_cast<double>(sim.fallbacks()));
+        row.push_back(static_cast<double>(sim.wall_corrections()));
+        csv_->append(row);
+    }
+
+    // Potential energy of the fluid above its lowest particle: the scale against which energy
+    // drift is measured (the total energy itself depends on the origin).
+    double potential_energy_scale() const {
+        const auto& ps = sim_->particles();
+        Vec<Dim> g;
+        for (int k = 0; k < Dim; ++k)
+            g[k] = spec_.gravity[k];
+        const Real gn = g.norm();
+        if (gn == 0.0)
+            return 0.0;
+        Real lo = std::numeric_limits<Real>::infinity();
+        for (Index i = 0; i < ps.size(); ++i)
+            if (ps.kind[i] == ParticleKind::Fluid)
+                lo = std::min(lo, -g.dot(ps.position[i]) / gn);
+        double e = 0.0;
+        for (Index i = 0; i < ps.size(); ++i)
+            if (ps.kind[i] == ParticleKind::Fluid)
+                e += ps.mass[i] * gn * (-g.dot(ps.position[i]) / gn - lo);
+        return e;
+    }
+
+    // A particle is lost when it is non-finite or has left the tank through a walled side.
+    std::int64_t count_lost() const {
+        const auto& ps = sim_->particles();
+        std::int64_t lost = 0;
+        for (Index i = 0; i < ps.size(); ++i) {
+            if (ps.kind[i] != ParticleKind::Fluid)
+                continue;
+            const auto& x = ps.position[i];
+            if (!x.allFinite()) {
+                ++lost;
+                continue;
+            }
+            if (!sim_->walls().empty() && sim_->walls().signed_distance(x) < 0.0)
+                ++lost;
+        }
+        return lost;
+    }
+
+    // Fluid particles that left the tank over the top of a wall (not through it): outside the
+    // tank's extent in a direction that has walls. Reported, not hidden.
+    std::int64_t count_escaped() const {
+        if (!spec_.walls.tank)
+            return 0;
+        const auto& t = *spec_.walls.tank;
+        const auto& ps = sim_->particles();
+        std::int64_t n = 0;
+        for (Index i = 0; i < ps.size(); ++i) {
+            if (ps.kind[i] != ParticleKind::Fluid)
+                continue;
+            bool out = false;
+            for (int k = 0; k < Dim; ++k)
+                out = out || ps.position[i][k] < t.box_min[k] || ps.position[i][k] > t.box_max[k];
+            n += out;
+        }
+        return n;
+    }
+
+    void progress(bool bar, double wall) {
+        auto& sim = *sim_;
+        const double frac = std::clamp(sim.time() / spec_.time.end_time, 0.0, 1.0);
+        const double pps = wall > 0 ? static_cast<double>(sim.particles().size()) *
+                                          static_cast<double>(sim.steps()) / wall
+                                    : 0.0;
+        const double eta = frac > 0 ? wall * (1.0 - frac) / frac : -1.0;
+        if (bar) {
+            const int width = 30;
+            const int filled = static_cast<int>(frac * width);
+            fmt::print(err_,
+                       "\r[{}{}] {:5.1f}%  t {:.4f} s  step {}  dt {:.2e}  {:.3g} particle-steps/s "
+                       " ETA {}   ",
+                       std::string(static_cast<std::size_t>(filled), '#'),
+                       std::string(static_cast<std::size_t>(width - filled), '.'), 100 * frac,
+                       sim.time(), sim.steps(), sim.dt(), pps, human_seconds(eta));
+            err_.flush();
+        } else {
+            fmt::print(
+                out_,
+                "  t {:.4f} s ({:.1f}%)  step {}  dt {:.2e}  {:.3g} particle-steps/s  ETA {}\n",
+                sim.time(), 100 * frac, sim.steps(), sim.dt(), pps, human_seconds(eta));
+            out_.flush();
+        }
+    }
+
+    void print_summary(const RunSummary& s) {
+        if (!s.error.empty())
+            fmt::print(err_, "mlsph-run: the run stopped: {}\n", s.error);
+        fmt::print(out_,
+                   "summary: {} steps to t = {:.6g} s in {:.2f} s wall, {:.3g} particle-steps/s, "
+                   "{} frames\n",
+                   s.steps, s.simulated_time, s.wall_seconds, s.particle_steps_per_second,
+                   s.frames);
+        for (std::size_t f = 0; f < s.mass_change.size(); ++f)
+            fmt::print(out_, "  fluid {:<12} mass change {:+.3e}  volume change {:+.3e}\n",
+                       spec_.fluids[f].name, s.mass_change[f], s.volume_change[f]);
+        std::string mom;
+        for (double m : s.momentum)
+            mom += fmt::format(" {:+.4e}", m);
+        const double de =
+            s.energy_scale > 0 ? (s.energy_end - s.energy_start) / s.energy_scale : 0.0;
+        fmt::print(out_, "  momentum{} kg m/s  energy change {:+.3e} of the potential energy\n",
+                   mom, de);
+        fmt::print(
+            out_,
+            "  MLS fallbacks {}  wall corrections {}  particles lost {}  escaped over a wall "
+            "{}  closest approach to a wall {:.3f} dx  neighbour builds {}  rejected steps "
+            "{}  smallest dt {:.3e} s\n",
+            s.fallbacks, s.wall_corrections, s.particles_lost, s.particles_escaped,
+            s.min_wall_distance, s.neighbour_builds, s.rejected_steps, s.min_dt);
+        out_.flush();
+    }
+
+    // The summary as JSON beside the output (for scripts and tests), written aside and renamed.
+    void write_summary_json(const RunSummary& s) const {
+        const auto dir = s.output_directory;
+        const auto final_path = dir / (spec_.name + "_summary.json");
+        const auto tmp = dir / ("." + spec_.name + "_summary.json.tmp");
+        std::string j = "{\n";
+        auto num = [&](const char* k, double v, bool last = false) {
+            j +=
+                fmt::format("  \"{}\": {}{}\n", k,
+                            std::isfinite(v) ? fmt::format("{:.17g}", v) : "null", last ? "" : ",");
+        };
+        auto arr = [&](const char* k, const std::vector<double>& v) {
+            std::string a;
+            for (std::size_t i = 0; i < v.size(); ++i)
+                a += fmt::format("{}{:.17g}", i ? ", " : "", v[i]);
+            j += fmt::format("  \"{}\": [{}],\n", k, a);
+        };
+        j += fmt::format("  \"case\": \"{}\",\n", spec_.name);
+        j += fmt::format("  \"dimension\": {},\n", Dim);
+        std::string names;
+        for (std::size_t f = 0; f < spec_.fluids.size(); ++f)
+            names += fmt::format("{}\"{}\"", f ? ", " : "", spec_.fluids[f].name);
+        j += fmt::format("  \"fluids\": [{}],\n", names);
+        std::string err;
+        for (char c : s.error)
+            err += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+        j += fmt::format("  \"error\": \"{}\",\n", err);
+        num("exit_code", s.exit_code);
+        num("steps", static_cast<double>(s.steps));
+        num("simulated_time", s.simulated_time);
+        num("end_time", spec_.time.end_time);
+        num("wall_seconds", s.wall_seconds);
+        num("particle_steps_per_second", s.particle_steps_per_second);
+        num("particles", static_cast<double>(s.particles));
+        num("fluid_particles", static_cast<double>(s.fluid_particles));
+        arr("mass_change", s.mass_change);
+        arr("volume_change", s.volume_change);
+        arr("momentum", s.momentum);
+        num("energy_start", s.energy_start);
+        num("energy_end", s.energy_end);
+        num("energy_max", s.energy_max);
+        num("energy_scale", s.energy_scale);
+        num("mls_fallbacks", static_cast<double>(s.fallbacks));
+        num("wall_corrections", static_cast<double>(s.wall_corrections));
+        num("particles_lost", static_cast<double>(s.particles_lost));
+        num("particles_escaped", static_cast<double>(s.particles_escaped));
+        num("rejected_steps", static_cast<double>(s.rejected_steps));
+        num("min_wall_distance_dx", s.min_wall_distance);
+        num("wall_margin_dx", sim_->settings().wall_margin_factor);
+        num("neighbour_builds", static_cast<double>(s.neighbour_builds));
+        num("min_dt", s.min_dt);
+        num("threads", omp_get_max_threads());
+        num("frames", static_cast<double>(s.frames), true);
+        j += "}\n";
+        {
+            std::ofstream o(tmp);
+            o << j;
+            if (!o)
+                throw std::runtime_error("cannot write " + tmp.string());
+        }
+        std::filesystem::rename(tmp, final_path);
+    }
+
+    const CaseSpec& spec_;
+    const RunOptions& opt_;
+    std::ostream& out_;
+    std::ostream& err_;
+    std::unique_ptr<Simulation<Dim, Kernel>> sim_;
+    std::unique_ptr<VtkSeriesWriter> vtk_;
+    std::unique_ptr<Hdf5SeriesWriter> h5_;
+    std::unique_ptr<CsvTimeSeries> csv_;
+    std::int64_t frames_ = 0;
+    Real last_frame_time_ = -1.0;
+};
+
+template <int Dim>
+RunSummary run_dim(const CaseSpec& spec, const RunOptions& opt, std::ostream& out,
+                   std::ostream& err) {
+    const Real h = spec.h_over_dx * spec.spacing;
+    return with_kernel<Dim>(spec.kernel, h, [&](const auto& k) {
+        using K = std::decay_t<decltype(k)>;
+        return Runner<Dim, K>(spec, opt, out, err).run();
+    });
+}
+
+} // namespace
+
+RunSummary run_case(const CaseSpec& spec, const RunOptions& options, std::ostream& out,
+                    std::ostream& err) {
+    // Parsed and range-checked, but not implemented yet: refuse rather than ignore them.
+    std::vector<Diagnostic> unsupported;
+    if (spec.stabilisation.shifting != 0.0)
+        unsupported.push_back({spec.source_file, 0, "stabilisation.shifting",
+                               fmt::format("{}", spec.stabilisation.shifting),
+                               "particle shifting is not implemented yet; set it to 0"});
+    if (spec.stabilisation.density_reinit_interval != 0)
+        unsupported.push_back(
+            {spec.source_file, 0, "stabilisation.density_reinit_interval",
+             fmt::format("{}", spec.stabilisation.density_reinit_interval),
+             "MLS density re-initialisation is not implemented yet; set it to 0"});
+    if (!unsupported.empty())
+        throw CaseError(unsupported);
+    if (options.threads > 0)
+        omp_set_num_threads(options.threads);
+    if (spec.dimension == 2)
+        return run_dim<2>(spec, options, out, err);
+    if (spec.dimension == 3)
+        return run_dim<3>(spec, options, out, err);
+    throw std::invalid_argument("run_case: dimension must be 2 or 3");
+}
+
+} // namespace mlsph

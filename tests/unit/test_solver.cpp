@@ -1,0 +1,276 @@
+// The solver's discrete operators and invariants (docs/formulation.md):
+//  - the sign of the momentum equation (9): a pressure gradient accelerates towards low pressure;
+//  - a free blob (no walls, no gravity): the internal forces and torques sum to zero at every
+//    rate evaluation, linear momentum is constant to round-off over 1000 steps, and the drift of
+//    angular momentum (not an exact invariant of (10) with an explicit integrator) falls with dt;
+//  - a hydrostatic column settles to the hydrostatic pressure with no spurious motion;
+//  - the same bits on 1 and 2 threads.
+#include "mlsph/case/case_reader.hpp"
+#include "mlsph/geometry/scene.hpp"
+#include "mlsph/kernels/wendland_c2.hpp"
+#include "mlsph/solver/simulation.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+using namespace mlsph;
+
+namespace {
+
+using Sim2 = Simulation<2, WendlandC2<2>>;
+
+SolverSettings settings_for(Real dx, Real h_over_dx = 1.3) {
+    SolverSettings s;
+    s.dx = dx;
+    s.h = h_over_dx * dx;
+    s.gravity = Vec<3>::Zero();
+    s.hydrostatic_init = false;
+    return s;
+}
+
+// A disc of radius R on a jittered lattice (no walls), with a smooth random velocity field plus
+// a rigid rotation so that torques are non-trivial.
+Scene<2> blob(Real R, Real dx, unsigned seed) {
+    Scene<2> sc;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<Real> u(-0.15, 0.15);
+    const int m = static_cast<int>(std::ceil(R / dx));
+    const Real a1 = 0.3, a2 = -0.2, k1 = 2.1, k2 = 1.7, phi = 0.4, omega = 0.8;
+    for (int i = -m; i <= m; ++i)
+        for (int j = -m; j <= m; ++j) {
+            Vec2d x((i + u(rng)) * dx, (j + u(rng)) * dx);
+            if (x.norm() > R)
+                continue;
+            Vec2d v(a1 * std::sin(k1 * x[1] + phi) - omega * x[1],
+                    a2 * std::cos(k2 * x[0]) + omega * x[0]);
+            sc.particles.add(x, v, 1000.0 * dx * dx, dx * dx, 0, ParticleKind::Fluid);
+        }
+    sc.fluid_counts = {sc.particles.size()};
+    return sc;
+}
+
+std::vector<FluidMaterial> water(Real mu = 0.0, Real c0 = 20.0) {
+    return {FluidMaterial{"water", TaitEos(1000.0, 1000.0 * c0 * c0 / 7.0, 7.0), mu}};
+}
+
+struct Sums {
+    Vec2d force = Vec2d::Zero();
+    Real torque = 0.0, force_scale = 0.0, torque_scale = 0.0;
+};
+Sums internal_sums(const Sim2& sim) {
+    Sums s;
+    const auto& ps = sim.particles();
+    for (Index i = 0; i < ps.size(); ++i) {
+        const Vec2d F = ps.mass[i] * sim.acceleration()[i]; // g = 0: all internal
+        s.force += F;
+        s.torque += ps.position[i][0] * F[1] - ps.position[i][1] * F[0];
+        s.force_scale += F.norm();
+        s.torque_scale += ps.position[i].norm() * F.norm();
+    }
+    return s;
+}
+
+} // namespace
+
+TEST(Solver, PressureGradientAcceleratesTowardsLowPressure) {
+    // gamma = 1 makes p linear in rho: rho = rho0 (1 + k x / B) gives p = k x, and the interior
+    // acceleration must be -grad p / rho = -k / rho along x (eq. (9) with the minus sign of the
+    // integration by parts; the sign printed in the paper would push towards high pressure).
+    // On a uniform lattice with uniform volumes the discrete gradient of a linear field is exact
+    // (sum_j x_j (x) grad N_i(x_j) = -I by the lattice's symmetry); the volumes V_j = m/rho_j vary
+    // by k x / B = 4e-5 here, which bounds the relative error (docs/formulation.md).
+    const Real dx = 0.02, rho0 = 1000.0, B = 1e8, k = 5e3;
+    Scene<2> sc;
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 40; ++j)
+            sc.particles.add(Vec2d((i + 0.5) * dx, (j + 0.5) * dx), Vec2d::Zero(), rho0 * dx * dx,
+                             dx * dx, 0, ParticleKind::Fluid);
+    for (Index i = 0; i < sc.particles.size(); ++i)
+        sc.particles.density[i] = rho0 * (1.0 + k * sc.particles.position[i][0] / B);
+    sc.fluid_counts = {sc.particles.size()};
+    auto s = settings_for(dx);
+    s.bulk_viscosity = 0.0;
+    s.density_diffusion = 0.0;
+    Sim2 sim(std::move(sc), {FluidMaterial{"lin", TaitEos(rho0, B, 1.0), 0.0}}, s);
+    sim.evaluate_rates();
+    const auto& ps = sim.particles();
+    int checked = 0;
+    Real worst = 0.0;
+    for (Index i = 0; i < ps.size(); ++i) {
+        const Vec2d& x = ps.position[i];
+        if (x[0] < 0.2 || x[0] > 0.6 || x[1] < 0.2 || x[1] > 0.6)
+            continue; // interior only: the free edges are traction-free
+        const Real expected = -k / ps.density[i];
+        // Sign first: towards low pressure.
+        ASSERT_LT(sim.acceleration()[i][0], 0.0) << i;
+        worst = std::max(worst, std::abs(sim.acceleration()[i][0] / expected - 1.0));
+        EXPECT_NEAR(sim.acceleration()[i][1], 0.0, 1e-9 * std::abs(expected)) << i;
+        ++checked;
+    }
+    EXPECT_GT(checked, 100);
+    std::printf("[ pressure gradient ] worst relative error %.3e\n", worst);
+    EXPECT_LT(worst, 0.8 * k / B);
+}
+
+class FreeBlob : public ::testing::TestWithParam<std::tuple<Real, MlsDerivative>> {};
+
+TEST_P(FreeBlob, InternalForcesAndTorquesVanishAndMomentumIsConstant) {
+    const auto [mu, derivative] = GetParam();
+    const Real dx = 0.05;
+    auto s = settings_for(dx);
+    s.mls.derivative = derivative;
+    Sim2 sim(blob(0.5, dx, 3), water(mu), s);
+    const auto& ps = sim.particles();
+    auto momentum = [&] {
+        Vec2d P = Vec2d::Zero();
+        for (Index i = 0; i < ps.size(); ++i)
+            P += ps.mass[i] * ps.velocity[i];
+        return P;
+    };
+    const Vec2d P0 = momentum();
+    Real P_scale = 0.0;
+    for (Index i = 0; i < ps.size(); ++i)
+        P_scale += ps.mass[i] * ps.velocity[i].norm();
+    for (int step = 0; step < 1000; ++step) {
+        sim.step();
+        // The last evaluation of the step (at t + dt/2) is the one left in acceleration().
+        if (step % 50 == 0) {
+            sim.evaluate_rates();
+            const Sums sm = internal_sums(sim);
+            ASSERT_GT(sm.force_scale, 0.0);
+            ASSERT_LT(sm.force.norm(), 1e-12 * sm.force_scale) << "step " << step;
+            ASSERT_LT(std::abs(sm.torque), 1e-12 * sm.torque_scale) << "step " << step;
+        }
+    }
+    EXPECT_EQ(sim.fallback_total(), 0);
+    // 1000 steps of round-off: each step adds ~1e-16 of the momentum scale.
+    EXPECT_LT((momentum() - P0).norm(), 1e-12 * P_scale);
+}
+
+INSTANTIATE_TEST_SUITE_P(InviscidAndViscous, FreeBlob,
+                         ::testing::Values(std::make_tuple(0.0, MlsDerivative::Full),
+                                           std::make_tuple(0.0, MlsDerivative::Diffuse),
+                                           std::make_tuple(5.0, MlsDerivative::Full)));
+
+// Angular momentum: dL/dt = sum_i m_i (v-hat_i x v_i) since particles move with the MLS
+// interpolated velocity (10); the drift is a spatial interpolation error, O(h^2), not a time
+// integration error. Measured: halving dt leaves it unchanged to 1 %, halving dx divides it by
+// about 4 (docs/formulation.md, "Conservation"). Both are asserted.
+TEST(Solver, AngularMomentumDriftIsASpatialErrorThatFallsWithTheSpacing) {
+    const Real T = 0.05;
+    auto drift = [&](Real dx, Real cfl) {
+        auto s = settings_for(dx);
+        s.cfl = cfl;
+        s.artificial_viscosity = 0.0; // inviscid: only the interpolation error is left
+        s.bulk_viscosity = 0.0;
+        Sim2 sim(blob(0.5, dx, 4), water(), s);
+        auto L = [&] {
+            Real l = 0.0;
+            const auto& ps = sim.particles();
+            for (Index i = 0; i < ps.size(); ++i)
+                l += ps.mass[i] * (ps.position[i][0] * ps.velocity[i][1] -
+                                   ps.position[i][1] * ps.velocity[i][0]);
+            return l;
+        };
+        const Real L0 = L();
+        while (sim.time() < T)
+            sim.step(T - sim.time());
+        const Real d = std::abs(L() - L0) / std::abs(L0);
+        std::printf("[ angular momentum ] dx %.4f cfl %.3f %4lld steps  relative drift %.4e\n", dx,
+                    cfl, static_cast<long long>(sim.steps()), d);
+        return d;
+    };
+    const Real coarse = drift(0.05, 0.2), coarse_small_dt = drift(0.05, 0.1);
+    const Real fine = drift(0.025, 0.2);
+    EXPECT_NEAR(coarse_small_dt / coarse, 1.0, 0.05);
+    EXPECT_LT(fine, coarse / 2.5); // second order in space would give 4
+}
+
+TEST(Solver, HydrostaticColumnSettles) {
+    const std::string text = R"(
+[case]
+name = "hydrostatic"
+dimension = 2
+[particles]
+spacing = 0.025
+[[fluid]]
+name = "water"
+density = 1000.0
+sound_speed = 31.3
+  [[fluid.region]]
+  box = { min = [0.0, 0.0], max = [1.0, 0.5] }
+[walls]
+tank = { min = [0.0, 0.0], max = [1.0, 1.0] }
+[time]
+end = 1.0
+)";
+    const CaseSpec spec = parse_case(text, "hydrostatic.toml");
+    auto scene = build_scene<2>(spec);
+    SolverSettings s;
+    s.dx = spec.spacing;
+    s.h = spec.h_over_dx * spec.spacing;
+    const auto& f = spec.fluids[0];
+    Sim2 sim(std::move(scene),
+             {FluidMaterial{f.name, TaitEos(f.density, f.eos.bulk_modulus, f.eos.gamma), 0.0}}, s);
+    while (sim.time() < spec.time.end_time)
+        sim.step(spec.time.end_time - sim.time());
+    sim.evaluate_rates();
+    const auto& ps = sim.particles();
+    const Real g = 9.81, H_ref = 0.5;
+    Real vmax = 0.0, p_bottom = 0.0, y_bottom = 0.0, volume = 0.0;
+    int n_bottom = 0;
+    for (Index i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] != ParticleKind::Fluid)
+            continue;
+        vmax = std::max(vmax, ps.velocity[i].norm());
+        volume += ps.mass[i] / ps.density[i];
+        ASSERT_GT(ps.position[i][1], 0.0);
+        ASSERT_GT(ps.position[i][0], 0.0);
+        ASSERT_LT(ps.position[i][0], 1.0);
+        if (ps.position[i][1] < spec.spacing) {
+            p_bottom += ps.pressure[i];
+            y_bottom += ps.position[i][1];
+            ++n_bottom;
+        }
+    }
+    ASSERT_GT(n_bottom, 0);
+    p_bottom /= n_bottom;
+    y_bottom /= n_bottom;
+    const Real H = volume / 1.0; // free-surface height from the fluid volume (tank 1 m wide)
+    const Real p_exact = 1000.0 * g * (H - y_bottom);
+    std::printf("[ hydrostatic ] H %.4f  bottom layer p %.1f Pa, exact %.1f Pa (%.2f%%), max speed "
+                "%.2e m/s (%.3f%% of sqrt(gH))\n",
+                H, p_bottom, p_exact, 100 * (p_bottom - p_exact) / p_exact, vmax,
+                100 * vmax / std::sqrt(g * H_ref));
+    EXPECT_NEAR(p_bottom, p_exact, 0.02 * 1000.0 * g * H);
+    EXPECT_LT(vmax, 0.01 * std::sqrt(g * H_ref));
+    EXPECT_GE(sim.min_wall_distance(), 0.25 * spec.spacing * (1 - 1e-9));
+}
+
+TEST(Solver, SameBitsOnOneAndTwoThreads) {
+    const Real dx = 0.05;
+    std::vector<ParticleSet<2>> results;
+    for (int threads : {1, 2}) {
+        omp_set_num_threads(threads);
+        auto s = settings_for(dx);
+        s.mls.weighting = MlsWeighting::VolumeWeighted;
+        Sim2 sim(blob(0.5, dx, 5), water(1.0), s);
+        for (int k = 0; k < 100; ++k)
+            sim.step();
+        results.push_back(sim.particles());
+    }
+    omp_set_num_threads(omp_get_num_procs());
+    ASSERT_EQ(results[0].size(), results[1].size());
+    for (Index i = 0; i < results[0].size(); ++i) {
+        ASSERT_EQ(results[0].id[i], results[1].id[i]);
+        for (int d = 0; d < 2; ++d) {
+            ASSERT_EQ(results[0].position[i][d], results[1].position[i][d]);
+            ASSERT_EQ(results[0].velocity[i][d], results[1].velocity[i][d]);
+        }
+        ASSERT_EQ(results[0].density[i], results[1].density[i]);
+    }
+}

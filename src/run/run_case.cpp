@@ -165,8 +165,6 @@ public:
                 if (opt_.max_steps >= 0 && sim.steps() >= opt_.max_steps)
                     break;
                 sim.step(end - sim.time());
-                const auto q = sim.globals();
-                sum.energy_max = std::max(sum.energy_max, q.total_energy());
                 min_wall = std::min(min_wall, sim.min_wall_distance());
                 write_outputs(next_frame, next_csv, out_dt, csv_dt, false);
                 const auto now = Clock::now();
@@ -202,6 +200,7 @@ public:
             sum.volume_change.push_back((q.volume[f] - vol0[f]) / vol0[f]);
         }
         sum.energy_end = q.total_energy();
+        sum.energy_max = std::max(sum.energy_max, energy_max_);
         for (int k = 0; k < Dim; ++k)
             sum.momentum.push_back(q.momentum[k]);
         sum.fallbacks = sim.fallback_total();
@@ -315,6 +314,7 @@ private:
     void csv_row() {
         auto& sim = *sim_;
         const auto q = sim.globals();
+        energy_max_ = std::max(energy_max_, q.total_energy()); // sampled at the CSV rows
         std::vector<double> row{q.time,          q.dt,        static_cast<double>(sim.steps()),
                                 q.kinetic,       q.potential, q.internal,
                                 q.total_energy()};
@@ -566,6 +566,7 @@ private:
     std::unique_ptr<CsvTimeSeries> csv_;
     std::int64_t frames_ = 0;
     Real last_frame_time_ = -1.0;
+    double energy_max_ = -std::numeric_limits<double>::infinity();
 };
 
 template <int Dim>

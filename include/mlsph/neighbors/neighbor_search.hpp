@@ -8,6 +8,8 @@
 #include "mlsph/core/types.hpp"
 #include "mlsph/neighbors/neighbor_table.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -60,17 +62,30 @@ public:
         t.radius = R;
         t.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
 
-        // Pass 1: row lengths.
-#pragma omp parallel for schedule(static)
-        for (Index i = 0; i < n; ++i) {
-            PairIndex c = 0;
-            for_each_candidate(
-                i, x, [&](Index j) { c += domain_.displacement(x[i], x[j]).squaredNorm() <= R2; });
-            t.offsets[static_cast<std::size_t>(i) + 1] = c;
+        // Pass 1: one scan of the candidate cells; each thread keeps its rows, sorted, in its own
+        // buffer (a static schedule gives every thread the same rows in both loops below).
+        const int nt = omp_get_max_threads();
+        if (static_cast<int>(row_buffers_.size()) < nt)
+            row_buffers_.resize(static_cast<std::size_t>(nt));
+        row_length_.resize(static_cast<std::size_t>(n));
+#pragma omp parallel
+        {
+            auto& buf = row_buffers_[static_cast<std::size_t>(omp_get_thread_num())];
+            buf.clear();
+#pragma omp for schedule(static)
+            for (Index i = 0; i < n; ++i) {
+                const std::size_t start = buf.size();
+                for_each_candidate(i, x, [&](Index j) {
+                    if (domain_.displacement(x[i], x[j]).squaredNorm() <= R2)
+                        buf.push_back(j);
+                });
+                std::sort(buf.begin() + static_cast<std::ptrdiff_t>(start), buf.end());
+                row_length_[static_cast<std::size_t>(i)] = static_cast<Index>(buf.size() - start);
+            }
         }
         std::int64_t total = 0;
         for (Index i = 0; i < n; ++i) {
-            total += t.offsets[static_cast<std::size_t>(i) + 1];
+            total += row_length_[static_cast<std::size_t>(i)];
             if (total > std::numeric_limits<PairIndex>::max())
                 throw std::length_error("NeighborSearch: more pairs than a PairIndex can count");
             t.offsets[static_cast<std::size_t>(i) + 1] = static_cast<PairIndex>(total);
@@ -78,15 +93,19 @@ public:
         t.neighbors.resize(static_cast<std::size_t>(total));
         t.transpose.resize(static_cast<std::size_t>(total));
 
-        // Pass 2: fill and sort each row.
-#pragma omp parallel for schedule(static)
-        for (Index i = 0; i < n; ++i) {
-            PairIndex p = t.begin(i);
-            for_each_candidate(i, x, [&](Index j) {
-                if (domain_.displacement(x[i], x[j]).squaredNorm() <= R2)
-                    t.neighbors[static_cast<std::size_t>(p++)] = j;
-            });
-            std::sort(t.neighbors.begin() + t.begin(i), t.neighbors.begin() + t.end(i));
+        // Pass 2: copy the rows into place.
+#pragma omp parallel
+        {
+            const auto& buf = row_buffers_[static_cast<std::size_t>(omp_get_thread_num())];
+            std::size_t pos = 0;
+#pragma omp for schedule(static)
+            for (Index i = 0; i < n; ++i) {
+                const Index len = row_length_[static_cast<std::size_t>(i)];
+                std::copy(buf.begin() + static_cast<std::ptrdiff_t>(pos),
+                          buf.begin() + static_cast<std::ptrdiff_t>(pos + len),
+                          t.neighbors.begin() + t.begin(i));
+                pos += static_cast<std::size_t>(len);
+            }
         }
 
         // Pass 3: the transposed pair of every pair (the relation is symmetric: the squared
@@ -266,6 +285,8 @@ private:
     std::vector<PairIndex> cell_start_, fill_;
     std::vector<Index> sorted_;
     std::vector<VecD> x_at_build_;
+    std::vector<std::vector<Index>> row_buffers_; ///< per thread, reused across builds
+    std::vector<Index> row_length_;
     std::int64_t builds_ = 0;
 };
 

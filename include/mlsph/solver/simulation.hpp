@@ -485,6 +485,7 @@ private:
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity;
         const Real eta2 = 0.01 * h * h;
+        const Real support = kernel_.support_radius();
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid) {
@@ -504,34 +505,37 @@ private:
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
                 xd += mls_.N[p] * vel_kin_[j];
-                if (alpha_av > 0.0 && j != i) {
+                if (j == i || (alpha_av <= 0.0 && delta <= 0.0))
+                    continue;
+                // The pairwise terms share one displacement and one kernel gradient.
+                const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
+                const Real r2 = r.squaredNorm();
+                const Real rn = std::sqrt(r2);
+                if (rn >= support || !(rn > 0.0)) // coincident particles: no direction
+                    continue;
+                const VecD gw = (kernel_.derivative(rn) / rn) * r; // grad_i W_ij
+                const bool wall = ps_.kind[j] != ParticleKind::Fluid;
+                if (alpha_av > 0.0) {
                     // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
                     // a pairwise, antisymmetric, central force, so linear and angular momentum
                     // are kept; acting on receding pairs too, it also damps the shear between
                     // particle layers that consistent MLS gradients do not see.
-                    const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
                     const Real vr = (vel_kin_[i] - vel_kin_[j]).dot(r);
-                    {
-                        const bool wall = ps_.kind[j] != ParticleKind::Fluid;
-                        const Real rho_j = wall ? rho_i : ps_.density[j];
-                        const Real c_j =
-                            wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
-                        const Real mu_ij = h * vr / (r.squaredNorm() + eta2);
-                        const Real pi_ij = -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
-                                           (0.5 * (rho_i + rho_j));
-                        const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
-                        f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * kernel_.gradient(r);
-                    }
+                    const Real rho_j = wall ? rho_i : ps_.density[j];
+                    const Real c_j =
+                        wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
+                    const Real mu_ij = h * vr / (r2 + eta2);
+                    const Real pi_ij =
+                        -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij / (0.5 * (rho_i + rho_j));
+                    const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
+                    f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
                 }
-                if (delta > 0.0 && j != i && ps_.kind[j] == ParticleKind::Fluid &&
-                    (!multi_fluid_ || ps_.fluid[j] == fi)) {
+                if (delta > 0.0 && !wall && (!multi_fluid_ || ps_.fluid[j] == fi)) {
                     // Molteni & Colagrossi (2009) / Antuono et al. (2010) diffusion, hydrostatic
                     // part removed (drho_H = rho0 g . r / c0^2), symmetric kernel gradient.
-                    const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
                     const Real drh = eos.rest_density() * g_.dot(-r) / c2; // rho_H,j - rho_H,i
                     const Real psi = 2.0 * ((ps_.density[j] - rho_i) - drh);
-                    const VecD gw = kernel_.gradient(r);
-                    diff += psi * ps_.volume[j] * (-r).dot(gw) / (r.squaredNorm() + eta2);
+                    diff += psi * ps_.volume[j] * (-r).dot(gw) / (r2 + eta2);
                 }
             }
             acc_[i] = f / ps_.mass[i] + g_;

@@ -322,13 +322,33 @@ private:
             row.push_back(q.momentum[k]);
         row.push_back(q.angular_momentum);
         row.push_back(q.max_speed);
+        const auto& ps = sim.particles();
+        // Fronts over the fluid inside the tank: a splash that escaped over a wall is not a front.
+        std::vector<Real> fmin = q.front_min, fmax = q.front_max;
+        if (spec_.walls.tank) {
+            const auto& tk = *spec_.walls.tank;
+            std::fill(fmin.begin(), fmin.end(), std::numeric_limits<Real>::infinity());
+            std::fill(fmax.begin(), fmax.end(), -std::numeric_limits<Real>::infinity());
+            for (Index i = 0; i < ps.size(); ++i) {
+                if (ps.kind[i] != ParticleKind::Fluid)
+                    continue;
+                bool inside = true;
+                for (int k = 0; k < Dim; ++k)
+                    inside = inside && ps.position[i][k] >= tk.box_min[k] &&
+                             (ps.position[i][k] <= tk.box_max[k] || k == Dim - 1);
+                if (!inside)
+                    continue;
+                const auto f = static_cast<std::size_t>(ps.fluid[i]);
+                fmin[f] = std::min(fmin[f], ps.position[i][0]);
+                fmax[f] = std::max(fmax[f], ps.position[i][0]);
+            }
+        }
         for (std::size_t f = 0; f < spec_.fluids.size(); ++f) {
             row.push_back(q.mass[f]);
             row.push_back(q.volume[f]);
-            row.push_back(std::isfinite(q.front_min[f]) ? q.front_min[f] : 0.0);
-            row.push_back(std::isfinite(q.front_max[f]) ? q.front_max[f] : 0.0);
+            row.push_back(std::isfinite(fmin[f]) ? fmin[f] : 0.0);
+            row.push_back(std::isfinite(fmax[f]) ? fmax[f] : 0.0);
         }
-        const auto& ps = sim.particles();
         const Kernel& W = sim.kernel();
         const Real R = W.support_radius();
         for (const auto& pr : spec_.point_probes) {

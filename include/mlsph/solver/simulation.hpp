@@ -130,7 +130,9 @@ public:
         Real d = std::numeric_limits<Real>::infinity();
         if (walls_.empty())
             return d;
-        for (Index i = 0; i < ps_.size(); ++i)
+        const Index n = ps_.size();
+#pragma omp parallel for schedule(static) reduction(min : d)
+        for (Index i = 0; i < n; ++i)
             if (ps_.kind[i] == ParticleKind::Fluid)
                 d = std::min(d, walls_.signed_distance(ps_.position[i]));
         return d;
@@ -525,8 +527,8 @@ private:
                     const Real c_j =
                         wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
                     const Real mu_ij = h * vr / (r2 + eta2);
-                    const Real pi_ij =
-                        -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij / (0.5 * (rho_i + rho_j));
+                    const Real pi_ij = -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
+                                       (0.5 * (rho_i + rho_j));
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
                     f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
                 }

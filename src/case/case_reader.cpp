@@ -1004,7 +1004,8 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
     const std::string p = "stabilisation";
     check_keys(c, *t, p,
                {"mode", "bulk_viscosity", "artificial_viscosity", "tension_clip",
-                "density_diffusion", "density_reinit_interval", "shifting"});
+                "density_diffusion", "density_diffusion_interfaces", "density_reinit_interval",
+                "shifting"});
     auto& st = s.stabilisation;
     read_enum<StabilisationMode>(
         c, *t, p, "mode", st.mode,
@@ -1013,6 +1014,7 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_number(c, *t, p, "artificial_viscosity", st.artificial_viscosity, non_negative);
     read_bool(c, *t, p, "tension_clip", st.tension_clip);
     read_number(c, *t, p, "density_diffusion", st.density_diffusion, non_negative);
+    read_bool(c, *t, p, "density_diffusion_interfaces", st.density_diffusion_interfaces);
     read_int(c, *t, p, "density_reinit_interval", st.density_reinit_interval, 0,
              std::numeric_limits<int>::max(), ">= 0");
     read_number(c, *t, p, "shifting", st.shifting, non_negative);

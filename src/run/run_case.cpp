@@ -41,6 +41,7 @@ SolverSettings make_settings(const CaseSpec& spec) {
     const bool paper = spec.stabilisation.mode == StabilisationMode::Paper;
     s.bulk_viscosity = paper ? 0.0 : spec.stabilisation.bulk_viscosity;
     s.density_diffusion = paper ? 0.0 : spec.stabilisation.density_diffusion;
+    s.density_diffusion_interfaces = spec.stabilisation.density_diffusion_interfaces;
     s.artificial_viscosity = paper ? 0.0 : spec.stabilisation.artificial_viscosity;
     s.clip_tension = paper ? false : spec.stabilisation.tension_clip;
     s.cfl = spec.time.cfl;

@@ -109,3 +109,27 @@ TEST(KernelDispatch, SupportFactors) {
                                     [](const auto& k) { return k.support_radius(); });
     EXPECT_DOUBLE_EQ(r, 0.3);
 }
+
+// sample() is the fused form the pair loops use: it must agree with value() and
+// derivative()/r everywhere, tend to the limit of derivative(r)/r at r = 0, and be exactly zero
+// at and beyond the support (the pair loops use dw_over_r == 0 to skip skin pairs).
+TYPED_TEST(KernelTest, SampleAgreesWithValueAndDerivative) {
+    const double h = 0.7;
+    const TypeParam k(h);
+    const double R = k.support_radius();
+    const double scale = std::abs(k.derivative(0.5 * h) / (0.5 * h));
+    for (int s = 1; s < 400; ++s) {
+        const double r = R * s / 400.0;
+        const KernelSample ks = k.sample(r);
+        EXPECT_NEAR(ks.w, k.value(r), 1e-14 * k.value(0.0)) << "r = " << r;
+        EXPECT_NEAR(ks.dw_over_r, k.derivative(r) / r, 1e-12 * scale) << "r = " << r;
+        EXPECT_LT(ks.dw_over_r, 0.0) << "W decreases inside the support, r = " << r;
+    }
+    const double tiny = 1e-7 * h;
+    EXPECT_NEAR(k.sample(0.0).dw_over_r, k.derivative(tiny) / tiny, 1e-6 * scale);
+    EXPECT_EQ(k.sample(0.0).w, k.value(0.0));
+    for (double r : {R, R * (1 + 1e-12), 1.5 * R}) {
+        EXPECT_EQ(k.sample(r).w, 0.0);
+        EXPECT_EQ(k.sample(r).dw_over_r, 0.0);
+    }
+}

@@ -83,6 +83,9 @@ struct StabilisationSpec {
     /// pressure: a free-surface liquid cannot take tension.
     bool tension_clip = true;
     double density_diffusion = 0.1;  ///< delta of delta-SPH (Antuono et al. 2010); 0 = off
+    /// Density diffusion also across fluid interfaces, on the pressure (continuous there)
+    /// instead of the density (which jumps): docs/formulation.md, "Density diffusion".
+    bool density_diffusion_interfaces = true;
     int density_reinit_interval = 0; ///< MLS density re-initialisation every N steps; 0 = off
     double shifting = 0.0;           ///< particle shifting coefficient; 0 = off
 };

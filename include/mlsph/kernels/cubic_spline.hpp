@@ -21,11 +21,11 @@ public:
         sigma_ = Dim == 2 ? 10.0 / (7.0 * pi * h * h) : 1.0 / (pi * h * h * h);
     }
     Real h() const { return h_; }
-    Real support_radius() const { return support_factor * h_; }
+    Real support_radius() const { return support_; }
 
     Real value(Real r) const {
         const Real q = r * inv_h_;
-        if (q >= 2.0)
+        if (r >= support_) // r, not q: the same test as the neighbour search
             return 0.0;
         if (q < 1.0)
             return sigma_ * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
@@ -34,17 +34,27 @@ public:
     }
     Real derivative(Real r) const {
         const Real q = r * inv_h_;
-        if (q >= 2.0)
+        if (r >= support_) // r, not q: the same test as the neighbour search
             return 0.0;
         if (q < 1.0)
             return sigma_ * (-3.0 * q + 2.25 * q * q) * inv_h_;
         const Real t = 2.0 - q;
         return -0.75 * sigma_ * t * t * inv_h_;
     }
+    KernelSample sample(Real r) const {
+        const Real q = r * inv_h_;
+        if (r >= support_) // r, not q: the same test as the neighbour search
+            return {};
+        if (q < 1.0)
+            return {sigma_ * (1.0 - 1.5 * q * q + 0.75 * q * q * q),
+                    sigma_ * (-3.0 + 2.25 * q) * inv_h_ * inv_h_};
+        const Real t = 2.0 - q; // q >= 1: r > 0
+        return {sigma_ * 0.25 * t * t * t, -0.75 * sigma_ * t * t * inv_h_ / r};
+    }
     Vec<Dim> gradient(const Vec<Dim>& rv) const { return detail::radial_gradient<Dim>(*this, rv); }
 
 private:
-    Real h_, inv_h_, sigma_;
+    Real h_, inv_h_, sigma_, support_ = support_factor * h_;
 };
 
 } // namespace mlsph

@@ -9,12 +9,21 @@
 
 namespace mlsph {
 
+/// W(r) and (dW/dr)/r from one evaluation: the pair loops need both, and the ratio in closed
+/// form avoids a division per pair. dw_over_r is finite at r = 0 (its limit) and exactly 0
+/// beyond the support, so it also tells a pair in the neighbour skin from one in the support.
+struct KernelSample {
+    Real w = 0.0;
+    Real dw_over_r = 0.0;
+};
+
 template <class K, int Dim>
 concept SmoothingKernel = requires(const K& k, Real r, const Vec<Dim>& rv) {
     { k.value(r) } -> std::convertible_to<Real>;
     { k.derivative(r) } -> std::convertible_to<Real>;
     { k.gradient(rv) } -> std::convertible_to<Vec<Dim>>;
     { k.support_radius() } -> std::convertible_to<Real>;
+    { k.sample(r) } -> std::convertible_to<KernelSample>;
     { k.h() } -> std::convertible_to<Real>;
 };
 

@@ -22,11 +22,11 @@ public:
         sigma_ = Dim == 2 ? 7.0 / (478.0 * pi * h * h) : 1.0 / (120.0 * pi * h * h * h);
     }
     Real h() const { return h_; }
-    Real support_radius() const { return support_factor * h_; }
+    Real support_radius() const { return support_; }
 
     Real value(Real r) const {
         const Real q = r * inv_h_;
-        if (q >= 3.0)
+        if (r >= support_) // r, not q: the same test as the neighbour search
             return 0.0;
         Real w = pow5(3.0 - q);
         if (q < 2.0)
@@ -37,7 +37,7 @@ public:
     }
     Real derivative(Real r) const {
         const Real q = r * inv_h_;
-        if (q >= 3.0)
+        if (r >= support_) // r, not q: the same test as the neighbour search
             return 0.0;
         Real d = -5.0 * pow4(3.0 - q);
         if (q < 2.0)
@@ -45,6 +45,27 @@ public:
         if (q < 1.0)
             d -= 75.0 * pow4(1.0 - q);
         return sigma_ * d * inv_h_;
+    }
+    /// At r = 0 dw_over_r is its limit W''(0) = -120 sigma / h^2.
+    KernelSample sample(Real r) const {
+        const Real q = r * inv_h_;
+        if (r >= support_) // r, not q: the same test as the neighbour search
+            return {};
+        const Real q0 = q > 0.0 ? q : 1.0;
+        const Real a = 3.0 - q;
+        Real w = pow5(a), d = -5.0 * pow4(a);
+        if (q < 2.0) {
+            const Real b = 2.0 - q;
+            w -= 6.0 * pow5(b);
+            d += 30.0 * pow4(b);
+        }
+        if (q < 1.0) {
+            const Real c = 1.0 - q;
+            w += 15.0 * pow5(c);
+            d -= 75.0 * pow4(c);
+        }
+        const Real dr = q > 0.0 ? sigma_ * d / (q0 * h_ * h_) : -120.0 * sigma_ * inv_h_ * inv_h_;
+        return {sigma_ * w, dr};
     }
     Vec<Dim> gradient(const Vec<Dim>& rv) const { return detail::radial_gradient<Dim>(*this, rv); }
 
@@ -54,7 +75,7 @@ private:
         return t2 * t2;
     }
     static Real pow5(Real t) { return pow4(t) * t; }
-    Real h_, inv_h_, sigma_;
+    Real h_, inv_h_, sigma_, support_ = support_factor * h_;
 };
 
 } // namespace mlsph

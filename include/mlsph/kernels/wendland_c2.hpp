@@ -20,11 +20,11 @@ public:
         sigma_ = Dim == 2 ? 7.0 / (4.0 * pi * h * h) : 21.0 / (16.0 * pi * h * h * h);
     }
     Real h() const { return h_; }
-    Real support_radius() const { return support_factor * h_; }
+    Real support_radius() const { return support_; }
 
     Real value(Real r) const {
         const Real q = r * inv_h_;
-        if (q >= 2.0)
+        if (r >= support_) // r, not q: the same test as the neighbour search
             return 0.0;
         const Real t = 1.0 - 0.5 * q;
         const Real t2 = t * t;
@@ -33,15 +33,24 @@ public:
     /// dW/dr = -5 sigma q (1 - q/2)^3 / h.
     Real derivative(Real r) const {
         const Real q = r * inv_h_;
-        if (q >= 2.0)
+        if (r >= support_) // r, not q: the same test as the neighbour search
             return 0.0;
         const Real t = 1.0 - 0.5 * q;
         return -5.0 * sigma_ * q * t * t * t * inv_h_;
     }
+    /// (dW/dr)/r = -5 sigma (1 - q/2)^3 / h^2.
+    KernelSample sample(Real r) const {
+        const Real q = r * inv_h_;
+        if (r >= support_) // r, not q: the same test as the neighbour search
+            return {};
+        const Real t = 1.0 - 0.5 * q;
+        const Real t3 = t * t * t;
+        return {sigma_ * t3 * t * (2.0 * q + 1.0), -5.0 * sigma_ * t3 * inv_h_ * inv_h_};
+    }
     Vec<Dim> gradient(const Vec<Dim>& rv) const { return detail::radial_gradient<Dim>(*this, rv); }
 
 private:
-    Real h_, inv_h_, sigma_;
+    Real h_, inv_h_, sigma_, support_ = support_factor * h_;
 };
 
 } // namespace mlsph

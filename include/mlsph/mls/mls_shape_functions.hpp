@@ -48,6 +48,9 @@ public:
 
     std::vector<Real> N;                ///< N_j(x_i) for pair p = (i, j)
     std::vector<VecD> dN;               ///< grad N_j(x_i) for pair p = (i, j)
+    /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
+    /// solver's pairwise terms reuse it instead of evaluating the kernel again.
+    std::vector<Real> dWr;
     std::vector<std::uint8_t> fallback; ///< per point: 1 if the order-0 fallback was used
     Index fallback_count = 0;
 
@@ -62,6 +65,7 @@ public:
         const Index n = table.num_particles();
         N.resize(static_cast<std::size_t>(table.num_pairs()));
         dN.resize(static_cast<std::size_t>(table.num_pairs()));
+        dWr.resize(static_cast<std::size_t>(table.num_pairs()));
         fallback.assign(static_cast<std::size_t>(n), 0);
         Index count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
@@ -81,7 +85,7 @@ public:
         const bool ok = evaluate_point(
             kernel, settings, table.row_size(i),
             [&](Index k) { return domain.displacement(x[i], x[nb[k]]); },
-            [&](Index k) { return volume[nb[k]]; }, N.data() + b, dN.data() + b);
+            [&](Index k) { return volume[nb[k]]; }, N.data() + b, dN.data() + b, dWr.data() + b);
         fallback[static_cast<std::size_t>(i)] = ok ? 0 : 1;
         return ok;
     }
@@ -89,28 +93,38 @@ public:
     /// Shape functions at an arbitrary point x of `count` nodes: r(k) = x - x_node(k) and
     /// v(k) = V_node(k). Writes N_k(x) to N_out[k] and grad N_k(x) to dN_out[k]; returns false
     /// if the order-0 fallback was used. The nodes must include every node whose support
-    /// covers x (else the reproducing identities do not hold).
+    /// covers x (else the reproducing identities do not hold). With dwr_out, (dW/dr)/r of the
+    /// unweighted kernel is written there too.
     template <class Kernel, class DisplacementFn, class VolumeFn>
     static bool evaluate_point(const Kernel& kernel, const MlsSettings& settings, Index count,
-                               DisplacementFn&& r_of, VolumeFn&& v_of, Real* N_out, VecD* dN_out) {
+                               DisplacementFn&& r_of, VolumeFn&& v_of, Real* N_out, VecD* dN_out,
+                               Real* dwr_out = nullptr) {
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
 
         // Pass 1: weights, their gradients and the moments. w and grad w are parked in the
         // outputs and turned into shape functions in pass 2. M and dM/dx_d are symmetric: only
-        // the nsym distinct products p_a p_b (a <= b) are accumulated, as one outer product
-        // u [w, grad w^T] per pair (column 0: M, column 1 + d: dM/dx_d).
+        // the nsym distinct products u = p_a p_b (a <= b) are accumulated, as one outer product
+        // [w, grad w^T] u^T per pair (row 0: M, row 1 + d: dM/dx_d), each row contiguous so
+        // that the updates are whole-vector operations kept in registers.
         // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
         // outer-product expression here cost about four times as many instructions).
-        Real acc[nsym][Dim + 1] = {};
+        Real acc[Dim + 1][nsym] = {};
         int nodes = 0;
+        // The displacements are kept for pass 2 (rows longer than the buffer recompute them).
+        constexpr Index cached = 256;
+        VecD r_buf[cached];
         for (Index k = 0; k < count; ++k) {
             const VecD r = r_of(k); // x - x_j
+            if (k < cached)
+                r_buf[k] = r;
             const Real vj = vol ? v_of(k) : 1.0;
-            const Real q = r.norm();
-            const Real w = kernel.value(q) * vj;
-            const Real dwr = q > 0.0 ? kernel.derivative(q) * vj / q : 0.0;
+            const KernelSample ks = kernel.sample(r.norm());
+            if (dwr_out)
+                dwr_out[k] = ks.dw_over_r;
+            const Real w = ks.w * vj;
+            const Real dwr = ks.dw_over_r * vj;
             Real wdw[Dim + 1];
             wdw[0] = w;
             for (int d = 0; d < Dim; ++d)
@@ -121,34 +135,38 @@ public:
             if (w == 0.0) // a pair in the skin, beyond the support: contributes nothing
                 continue;
             ++nodes;
-            Real pj[basis_size];
-            pj[0] = 1.0;
+            // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
+            const VecD pv = r * (-inv_h); // one packed product: no scalar stores to reload
+            Real u[nsym];
+            u[0] = 1.0;
             for (int d = 0; d < Dim; ++d)
-                pj[1 + d] = -r[d] * inv_h; // p(x_j - x)
-            int c = 0;
-            for (int ra = 0; ra < basis_size; ++ra)
-                for (int cb = ra; cb < basis_size; ++cb, ++c) {
-                    const Real u = pj[ra] * pj[cb];
-                    acc[c][0] += u * wdw[0];
-                    if (full)
-                        for (int d = 0; d < Dim; ++d)
-                            acc[c][1 + d] += u * wdw[1 + d];
-                }
-            if (!full)
+                u[1 + d] = pv[d];
+            int c = basis_size;
+            for (int ra = 0; ra < Dim; ++ra)
+                for (int cb = ra; cb < Dim; ++cb, ++c)
+                    u[c] = pv[ra] * pv[cb];
+            for (int e = 0; e < nsym; ++e)
+                acc[0][e] += u[e] * wdw[0];
+            if (full) {
                 for (int d = 0; d < Dim; ++d)
-                    acc[0][1 + d] += wdw[1 + d]; // grad S, for the order-0 fallback
+                    for (int e = 0; e < nsym; ++e)
+                        acc[1 + d][e] += u[e] * wdw[1 + d];
+            } else {
+                for (int d = 0; d < Dim; ++d)
+                    acc[1 + d][0] += wdw[1 + d]; // grad S, for the order-0 fallback
+            }
         }
         const Real S = acc[0][0];
         VecD dS;
         for (int d = 0; d < Dim; ++d)
-            dS[d] = acc[0][1 + d];
+            dS[d] = acc[1 + d][0];
         auto expand = [&acc](int col) {
             MatB m;
             int c = 0;
             for (int ra = 0; ra < basis_size; ++ra)
                 for (int cb = ra; cb < basis_size; ++cb) {
-                    m(ra, cb) = acc[c][col];
-                    m(cb, ra) = acc[c][col];
+                    m(ra, cb) = acc[col][c];
+                    m(cb, ra) = acc[col][c];
                     ++c;
                 }
             return m;
@@ -192,27 +210,38 @@ public:
             return false;
         }
 
-        const VecB a = Minv.col(0);
-        Eigen::Matrix<Real, Dim, basis_size> G; // row d: g_d^T
+        // Pass 2 in plain scalars: Eigen temporaries here were built on the stack with narrow
+        // stores and read back with wide loads, and the failed store forwarding stalled the
+        // loop (measured: a fifth of the MLS time on one instruction).
+        Real a[basis_size];
+        Real G[Dim][basis_size]; // row d: g_d^T
+        for (int c = 0; c < basis_size; ++c)
+            a[c] = Minv(c, 0);
         for (int d = 0; d < Dim; ++d) {
             VecB g = Minv.col(d + 1) * inv_h;
             if (full)
-                g.noalias() -= Minv * (dM[d] * a);
-            G.row(d) = g.transpose();
+                g.noalias() -= Minv * (dM[d] * Minv.col(0));
+            for (int c = 0; c < basis_size; ++c)
+                G[d][c] = g[c];
         }
 
         for (Index k = 0; k < count; ++k) {
-            const VecD r = r_of(k);
-            VecB pj;
-            pj[0] = 1.0;
-            pj.template tail<Dim>() = -r * inv_h;
+            const VecD r = k < cached ? r_buf[k] : r_of(k);
+            Real pj[Dim];
+            for (int d = 0; d < Dim; ++d)
+                pj[d] = -r[d] * inv_h;
             const Real w = N_out[k];
-            const Real ap = a.dot(pj);
-            VecD grad = w * (G * pj);
-            if (full)
-                grad += ap * dN_out[k];
+            Real ap = a[0];
+            for (int d = 0; d < Dim; ++d)
+                ap += a[1 + d] * pj[d];
+            Real* dn = dN_out[k].data(); // element-wise: no vector temporary on the stack
+            for (int e = 0; e < Dim; ++e) {
+                Real gp = G[e][0];
+                for (int d = 0; d < Dim; ++d)
+                    gp += G[e][1 + d] * pj[d];
+                dn[e] = full ? w * gp + ap * dn[e] : w * gp;
+            }
             N_out[k] = w * ap;
-            dN_out[k] = grad;
         }
         return true;
     }

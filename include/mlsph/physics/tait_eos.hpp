@@ -13,14 +13,15 @@ class TaitEos {
 public:
     TaitEos() = default;
     TaitEos(Real rest_density, Real bulk_modulus, Real gamma, Real background = 0.0)
-        : rho0_(rest_density), B_(bulk_modulus), gamma_(gamma), pb_(background) {}
+        : rho0_(rest_density), B_(bulk_modulus), gamma_(gamma), pb_(background),
+          c0_(std::sqrt(gamma * bulk_modulus / rest_density)) {}
 
     Real rest_density() const { return rho0_; }
     Real bulk_modulus() const { return B_; }
     Real gamma() const { return gamma_; }
     Real background() const { return pb_; }
     /// Sound speed at rest, c0 = sqrt(gamma B / rho0).
-    Real sound_speed() const { return std::sqrt(gamma_ * B_ / rho0_); }
+    Real sound_speed() const { return c0_; } // kept: the pair loops ask for it per pair
     /// Local sound speed c(rho) = sqrt(dp/drho).
     Real sound_speed(Real rho) const {
         return std::sqrt(gamma_ * B_ / rho0_ * std::pow(rho / rho0_, gamma_ - 1.0));
@@ -42,6 +43,7 @@ public:
 
 private:
     Real rho0_ = 1000.0, B_ = 1.0, gamma_ = 7.0, pb_ = 0.0;
+    Real c0_ = std::sqrt(7.0 / 1000.0);
 };
 
 } // namespace mlsph

@@ -55,6 +55,7 @@ struct SolverSettings {
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
+    bool density_diffusion_interfaces = true; ///< across fluids, on the pressure
     Real cfl = 0.25, viscous_cfl = 0.125, force_cfl = 0.25;
     Real max_dt = 1.0;
     Real min_dt = 0.0;
@@ -462,6 +463,8 @@ private:
             Real div = 0.0;
             MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                if (mls_.dWr[p] == 0.0) // in the skin, beyond the support: grad N_j = 0
+                    continue;
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
                 div += dv.dot(mls_.dN[p]);
@@ -487,7 +490,6 @@ private:
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity;
         const Real eta2 = 0.01 * h * h;
-        const Real support = kernel_.support_radius();
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid) {
@@ -503,19 +505,22 @@ private:
             const Real rho_i = ps_.density[i];
             const Real c2 = eos.sound_speed() * eos.sound_speed();
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                const Real dwr = mls_.dWr[p];
+                if (dwr == 0.0) // in the skin: N, grad N and grad W all vanish
+                    continue;
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
                 xd += mls_.N[p] * vel_kin_[j];
                 if (j == i || (alpha_av <= 0.0 && delta <= 0.0))
                     continue;
-                // The pairwise terms share one displacement and one kernel gradient.
+                // The pairwise terms share one displacement and the kernel gradient of the MLS
+                // pass.
                 const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
                 const Real r2 = r.squaredNorm();
-                const Real rn = std::sqrt(r2);
-                if (rn >= support || !(rn > 0.0)) // coincident particles: no direction
+                if (!(r2 > 0.0)) // coincident particles: no direction
                     continue;
-                const VecD gw = (kernel_.derivative(rn) / rn) * r; // grad_i W_ij
+                const VecD gw = dwr * r; // grad_i W_ij
                 const bool wall = ps_.kind[j] != ParticleKind::Fluid;
                 if (alpha_av > 0.0) {
                     // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
@@ -532,11 +537,27 @@ private:
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
                     f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
                 }
-                if (delta > 0.0 && !wall && (!multi_fluid_ || ps_.fluid[j] == fi)) {
+                const bool same = !multi_fluid_ || ps_.fluid[j] == fi;
+                if (delta > 0.0 && !wall && (same || s_.density_diffusion_interfaces)) {
                     // Molteni & Colagrossi (2009) / Antuono et al. (2010) diffusion, hydrostatic
                     // part removed (drho_H = rho0 g . r / c0^2), symmetric kernel gradient.
-                    const Real drh = eos.rest_density() * g_.dot(-r) / c2; // rho_H,j - rho_H,i
-                    const Real psi = 2.0 * ((ps_.density[j] - rho_i) - drh);
+                    Real rho_j = ps_.density[j];
+                    Real rho0_h = eos.rest_density();
+                    if (!same) {
+                        // Across an interface the density jumps but the pressure does not: j
+                        // enters as the density fluid i would have at j's pressure, and the
+                        // hydrostatic part takes the mean of the two rest densities. Without
+                        // this a particle caught inside the other fluid cannot relax its
+                        // pressure (measured: a 1000 kg/m3 particle squeezed to 244 kPa in a
+                        // corner of 2000 kg/m3 fluid at 0 Pa, then shot out at 33 m/s).
+                        const auto& eos_j = fluids_[ps_.fluid[j]].eos;
+                        const Real p_j =
+                            std::max(ps_.pressure[j], eos.background() - 0.5 * eos.bulk_modulus());
+                        rho_j = eos.density(p_j);
+                        rho0_h = 0.5 * (rho0_h + eos_j.rest_density());
+                    }
+                    const Real drh = rho0_h * g_.dot(-r) / c2; // rho_H,j - rho_H,i
+                    const Real psi = 2.0 * ((rho_j - rho_i) - drh);
                     diff += psi * ps_.volume[j] * (-r).dot(gw) / (r2 + eta2);
                 }
             }

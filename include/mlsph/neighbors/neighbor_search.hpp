@@ -46,6 +46,20 @@ public:
     const Domain<Dim>& domain() const { return domain_; }
     std::int64_t builds() const { return builds_; }
 
+    /// Positions of the last build: with builds() the state a restart needs.
+    const std::vector<VecD>& rebuild_reference() const { return x_at_build_; }
+    /// Restart: rebuilds t from the saved positions of the last build (the same positions give
+    /// the same table) and takes over the saved build count.
+    void restore(const std::vector<VecD>& x_at_build, std::int64_t builds, NeighborTable& t) {
+        if (builds > 0) {
+            build(x_at_build, t);
+        } else {
+            x_at_build_.clear();
+            t = NeighborTable{};
+        }
+        builds_ = builds;
+    }
+
     /// The permutation that orders the particles by cell (row-major cell index, stable):
     /// pass it to ParticleSet::reorder for locality in the pair loops.
     std::vector<Index> cell_order(const std::vector<VecD>& x) {

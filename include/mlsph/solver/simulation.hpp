@@ -17,6 +17,7 @@
 #include "mlsph/mls/mls_shape_functions.hpp"
 #include "mlsph/neighbors/neighbor_search.hpp"
 #include "mlsph/physics/tait_eos.hpp"
+#include "mlsph/solver/solver_state.hpp"
 
 #include <Eigen/Geometry>
 
@@ -304,6 +305,52 @@ public:
         time_ = time;
         steps_ = steps;
         dt_ = dt;
+    }
+
+    // ---- checkpoint / restart (SolverState: everything later steps depend on) ----
+    void save_state(SolverState<Dim>& s) const {
+        s.particles = ps_;
+        s.time = time_;
+        s.dt = dt_;
+        s.first_dt = first_dt_;
+        s.min_dt_seen = min_dt_seen_;
+        s.steps = steps_;
+        s.evaluations = evaluations_;
+        s.wall_corrections = wall_corrections_;
+        s.fallback_total = fallback_total_;
+        s.rejected_steps = rejected_;
+        s.rebuilds_since_sort = rebuilds_since_sort_;
+        s.neighbour_builds = search_.builds();
+        s.rebuild_reference = search_.rebuild_reference();
+    }
+
+    /// Puts a saved state back; the next step() then does what the saved run's next step did.
+    /// The particles must be those of this scene (same count), possibly in another order.
+    void restore_state(const SolverState<Dim>& s) {
+        const Index n = s.particles.size();
+        if (n != ps_.size() ||
+            (s.neighbour_builds > 0 && static_cast<Index>(s.rebuild_reference.size()) != n))
+            throw std::invalid_argument("Simulation::restore_state: the saved state has " +
+                                        std::to_string(n) + " particles, the scene " +
+                                        std::to_string(ps_.size()));
+        ps_ = s.particles;
+        time_ = s.time;
+        dt_ = s.dt;
+        first_dt_ = s.first_dt;
+        min_dt_seen_ = s.min_dt_seen;
+        steps_ = s.steps;
+        evaluations_ = s.evaluations;
+        wall_corrections_ = s.wall_corrections;
+        fallback_total_ = s.fallback_total;
+        rejected_ = s.rejected_steps;
+        rebuilds_since_sort_ = s.rebuilds_since_sort;
+        // Walls do not move, so the normals of the saved order are those of the positions.
+        for (Index i = 0; i < n; ++i)
+            wall_normal_[i] = ps_.kind[i] == ParticleKind::Wall && !walls_.empty()
+                                  ? walls_.outward_normal(ps_.position[i])
+                                  : VecD::Zero();
+        search_.restore(s.rebuild_reference, s.neighbour_builds, table_);
+        active_built_ = -1; // the active rows belong to the table just rebuilt
     }
 
 private:

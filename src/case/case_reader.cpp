@@ -1053,6 +1053,18 @@ void read_output(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_bool(c, *t, p, "walls", o.write_walls);
 }
 
+void read_checkpoint(Ctx& c, const toml::table& root, CaseSpec& s) {
+    const toml::table* t = read_table(c, root, "", "checkpoint", false);
+    if (!t)
+        return;
+    const std::string p = "checkpoint";
+    check_keys(c, *t, p, {"every_steps", "every_seconds", "at_end"});
+    auto& k = s.checkpoint;
+    read_int(c, *t, p, "every_steps", k.every_steps, 0, std::numeric_limits<int>::max(), ">= 0");
+    read_number(c, *t, p, "every_seconds", k.every_seconds, non_negative);
+    read_bool(c, *t, p, "at_end", k.at_end);
+}
+
 void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
     const toml::table* t = read_table(c, root, "", "probe", false);
     if (!t)
@@ -1105,7 +1117,7 @@ CaseSpec validate(Ctx& c, const toml::table& root) {
     s.source_file = c.file;
     check_keys(c, root, "",
                {"case", "particles", "physics", "fluid", "walls", "domain", "stabilisation", "time",
-                "output", "probe", "limits"});
+                "output", "checkpoint", "probe", "limits"});
     read_case_table(c, root, s); // first: the dimension decides vector lengths
     read_particles(c, root, s);
     read_physics(c, root, s);
@@ -1115,6 +1127,7 @@ CaseSpec validate(Ctx& c, const toml::table& root) {
     read_stabilisation(c, root, s);
     read_time(c, root, s);
     read_output(c, root, s);
+    read_checkpoint(c, root, s);
     read_probes(c, root, s);
     read_limits(c, root, s);
     return s;

@@ -106,6 +106,13 @@ struct OutputSpec {
     bool write_walls = true;
 };
 
+/// Checkpoints for restarts (docs/restart.md); either schedule may be off (0).
+struct CheckpointSpec {
+    int every_steps = 0;          ///< a checkpoint every N steps; 0 = off
+    double every_seconds = 600.0; ///< a checkpoint after this much wall time; 0 = off
+    bool at_end = true;           ///< also at the end of a run that reached its end time
+};
+
 struct PointProbeSpec {
     std::string name;
     std::array<double, 3> position{0, 0, 0};
@@ -142,6 +149,7 @@ struct CaseSpec {
     StabilisationSpec stabilisation;
     TimeSpec time;
     OutputSpec output;
+    CheckpointSpec checkpoint;
     std::vector<PointProbeSpec> point_probes;
     std::vector<LineProbeSpec> line_probes;
     double max_memory_gib = 16.0; ///< a case needing more (estimated) is refused

@@ -1,15 +1,43 @@
-// mlsph-run: run a case file.
+// mlsph-run: run a case file, or continue a run from its checkpoint.
 //   mlsph-run CASE.toml [-o DIR] [--threads N] [--set key.path=value ...] [--dry-run] [-q]
-// Exit codes: 0 done, 1 I/O or internal error, 2 invalid input (case file or command line),
-// 3 the run stopped itself with a diagnosis (non-finite state or collapsed time step).
+//   mlsph-run --restart CHECKPOINT [CASE.toml] [--set time.end=T] [-o DIR] ...
+// Exit codes: 0 done, 1 I/O or internal error, 2 invalid input (case file, checkpoint or command
+// line), 3 the run stopped itself with a diagnosis (non-finite state or collapsed time step),
+// 4 interrupted by SIGINT / SIGTERM after writing a checkpoint.
 #include <mlsph/case/case_reader.hpp>
+#include <mlsph/io/checkpoint.hpp>
 #include <mlsph/solver/run_case.hpp>
 #include <mlsph/version.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <exception>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+
+namespace {
+
+volatile std::sig_atomic_t stop_request = 0;
+
+// Only sets the flag (async-signal-safe); the run loop finishes its step, writes a checkpoint
+// and closes its files. SA_RESETHAND: a second signal then ends the process at once, which is
+// safe too because every output file is written under a temporary name and renamed.
+extern "C" void on_stop_signal(int sig) {
+    stop_request = sig;
+}
+
+void install_stop_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | SA_RESTART;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"mlsph-run: Moving Least Squares Particle Hydrodynamics for free-surface and "
@@ -22,7 +50,13 @@ int main(int argc, char** argv) {
     bool dry_run = false, quiet = false;
     std::string progress = "auto";
     std::int64_t max_steps = -1;
-    app.add_option("case", case_file, "case file (TOML), see docs/case-files.md")->required();
+    std::string restart;
+    app.add_option("case", case_file,
+                   "case file (TOML), see docs/case-files.md; with --restart optional (checked "
+                   "against the case stored in the checkpoint)");
+    app.add_option("--restart", restart,
+                   "continue the run saved in this checkpoint (NAME.checkpoint.h5), in its "
+                   "directory; see docs/restart.md");
     app.add_option("-o,--output", output_dir, "output directory (overrides [output] directory)");
     app.add_option("--threads", threads, "OpenMP threads (default: all cores)")
         ->check(CLI::Range(1, 4096));
@@ -40,15 +74,36 @@ int main(int argc, char** argv) {
         return rc == 0 ? 0 : mlsph::exit_bad_input;
     }
 
-    mlsph::CaseSpec spec;
-    try {
-        spec = mlsph::read_case_file(case_file, overrides);
-    } catch (const mlsph::CaseError& e) {
-        std::cerr << e.what() << "\n";
+    if (case_file.empty() && restart.empty()) {
+        std::cerr << "mlsph-run: a case file (or --restart CHECKPOINT) is required\n" << app.help();
         return mlsph::exit_bad_input;
     }
 
     mlsph::RunOptions opt;
+    mlsph::CaseSpec spec;
+    try {
+        if (!restart.empty()) {
+            std::optional<std::filesystem::path> file;
+            if (!case_file.empty())
+                file = case_file;
+            spec = mlsph::restart_case(restart, file, overrides, opt);
+        } else {
+            spec = mlsph::read_case_file(case_file, overrides);
+            // Stored in checkpoints, so that a restart runs exactly this case.
+            std::ifstream in(case_file, std::ios::binary);
+            std::ostringstream text;
+            text << in.rdbuf();
+            opt.case_text = text.str();
+            opt.case_overrides = overrides;
+        }
+    } catch (const mlsph::CaseError& e) {
+        std::cerr << e.what() << "\n";
+        return mlsph::exit_bad_input;
+    } catch (const mlsph::CheckpointError& e) {
+        std::cerr << "mlsph-run: " << e.what() << "\n";
+        return mlsph::exit_bad_input;
+    }
+
     if (!output_dir.empty())
         opt.output_directory = output_dir;
     opt.threads = threads;
@@ -60,11 +115,18 @@ int main(int argc, char** argv) {
                    : progress == "lines" ? P::Lines
                    : progress == "none"  ? P::None
                                          : P::Auto;
+    if (!dry_run) {
+        install_stop_handlers();
+        opt.stop_request = &stop_request;
+    }
     try {
         const auto summary = mlsph::run_case(spec, opt, std::cout, std::cerr);
         return summary.exit_code;
     } catch (const mlsph::CaseError& e) {
         std::cerr << e.what() << "\n";
+        return mlsph::exit_bad_input;
+    } catch (const mlsph::CheckpointError& e) {
+        std::cerr << "mlsph-run: " << e.what() << "\n";
         return mlsph::exit_bad_input;
     } catch (const std::exception& e) {
         std::cerr << "mlsph-run: error: " << e.what() << "\n";

@@ -2,8 +2,11 @@
 // progress, probes, the CSV time series and the end-of-run summary.
 #include "mlsph/solver/run_case.hpp"
 
+#include "io/io_detail.hpp"
 #include "mlsph/case/case_error.hpp"
+#include "mlsph/case/case_reader.hpp"
 #include "mlsph/geometry/scene.hpp"
+#include "mlsph/io/checkpoint.hpp"
 #include "mlsph/io/csv_writer.hpp"
 #include "mlsph/io/hdf5_writer.hpp"
 #include "mlsph/io/output_frame.hpp"
@@ -22,6 +25,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 namespace mlsph {
 
@@ -105,9 +109,20 @@ public:
         const Real dt0 = std::min(sim.stable_dt(), spec_.time.end_time);
         sum.particles = sim.particles().size();
         sum.fluid_particles = sum.particles - wall_count;
-        sum.output_directory = opt_.output_directory
-                                   ? *opt_.output_directory
-                                   : std::filesystem::path(spec_.output.directory);
+        std::optional<Checkpoint<Dim>> ck;
+        if (opt_.restart) {
+            ck = read_checkpoint<Dim>(*opt_.restart);
+            check_checkpoint(*ck);
+        }
+        // A restart continues in the directory the checkpoint is in: that is where its frames and
+        // CSV rows are.
+        const std::filesystem::path ck_dir = opt_.restart && !opt_.restart->parent_path().empty()
+                                                 ? opt_.restart->parent_path()
+                                                 : std::filesystem::path(".");
+        sum.output_directory = opt_.output_directory ? *opt_.output_directory
+                               : opt_.restart        ? ck_dir
+                                              : std::filesystem::path(spec_.output.directory);
+        dir_ = sum.output_directory;
 
         if (!opt_.quiet || opt_.dry_run) {
             fmt::print(out_, "mlsph-run: case '{}' ({}D), {}\n", spec_.name, Dim,
@@ -135,38 +150,84 @@ public:
                        spec_.time.end_time, dt0, std::ceil(spec_.time.end_time / dt0),
                        human_bytes(estimated_bytes), omp_get_max_threads());
             fmt::print(out_, "  output {}\n", sum.output_directory.string());
+            if (ck)
+                fmt::print(
+                    out_, "  restart from {} ({}): t = {:.6g} s, step {}, {} frames, {} CSV rows\n",
+                    opt_.restart->string(), ck->header.reason, ck->solver.time, ck->solver.steps,
+                    ck->output.frame_times.size(), ck->output.csv_rows);
         }
         if (opt_.dry_run)
             return sum;
 
-        open_outputs(sum.output_directory);
-        const auto q0 = sim.globals();
-        sum.energy_start = q0.total_energy();
-        sum.energy_max = sum.energy_start;
-        sum.energy_scale = potential_energy_scale();
-        std::vector<Real> mass0 = q0.mass, vol0 = q0.volume;
-
+        case_text_ = opt_.case_text;
+        if (case_text_.empty()) {
+            std::ifstream in(spec_.source_file, std::ios::binary);
+            std::ostringstream ss;
+            ss << in.rdbuf();
+            case_text_ = ss.str();
+        }
+        out_dt_ = spec_.output.interval;
         const Real end = spec_.time.end_time;
-        const Real out_dt = spec_.output.interval;
-        const Real csv_dt = spec_.output.csv_interval > 0.0 ? spec_.output.csv_interval
-                            : out_dt > 0.0                  ? out_dt / 10.0
-                                                            : end / 1000.0;
-        Real next_frame = 0.0, next_csv = 0.0;
-        write_outputs(next_frame, next_csv, out_dt, csv_dt, true);
+        csv_dt_ = spec_.output.csv_interval > 0.0 ? spec_.output.csv_interval
+                  : out_dt_ > 0.0                 ? out_dt_ / 10.0
+                                                  : end / 1000.0;
+        if (ck) {
+            sim.restore_state(ck->solver);
+            const OutputState& o = ck->output;
+            frame_times_ = o.frame_times;
+            next_frame_ = o.next_frame;
+            next_csv_ = o.next_csv;
+            last_frame_time_ = o.last_frame_time;
+            csv_rows_ = o.csv_rows;
+            energy_start_ = o.energy_start;
+            energy_max_ = o.energy_max;
+            energy_scale_ = o.energy_scale;
+            min_wall_ = o.min_wall_distance;
+            mass0_ = o.mass0;
+            vol0_ = o.volume0;
+            frames_ = static_cast<std::int64_t>(frame_times_.size());
+            open_outputs(sum.output_directory, &o);
+        } else {
+            open_outputs(sum.output_directory, nullptr);
+            const auto q0 = sim.globals();
+            energy_start_ = q0.total_energy();
+            energy_scale_ = potential_energy_scale();
+            mass0_ = q0.mass;
+            vol0_ = q0.volume;
+            write_outputs(true);
+        }
+        sum.energy_start = energy_start_;
+        sum.energy_max = energy_start_;
+        sum.energy_scale = energy_scale_;
 
         const auto t_start = Clock::now();
         auto last_log = t_start;
         const bool bar = opt_.progress == RunOptions::Progress::Bar ||
                          (opt_.progress == RunOptions::Progress::Auto && isatty(STDERR_FILENO));
         std::int64_t lost = 0;
-        Real min_wall = std::numeric_limits<Real>::infinity();
+        const CheckpointSpec& cks = spec_.checkpoint;
+        const bool checkpoints = cks.every_steps > 0 || cks.every_seconds > 0.0;
+        auto last_checkpoint = t_start;
+        bool interrupted = false, failed = false;
         try {
             while (sim.time() < end * (1.0 - 1e-12)) {
+                if (opt_.stop_request && *opt_.stop_request != 0) {
+                    interrupted = true;
+                    break;
+                }
                 if (opt_.max_steps >= 0 && sim.steps() >= opt_.max_steps)
                     break;
+                sim.save_state(last_good_); // what a failing step leaves behind
                 sim.step(end - sim.time());
-                min_wall = std::min(min_wall, sim.min_wall_distance());
-                write_outputs(next_frame, next_csv, out_dt, csv_dt, false);
+                min_wall_ = std::min(min_wall_, sim.min_wall_distance());
+                write_outputs(false);
+                if ((cks.every_steps > 0 && sim.steps() % cks.every_steps == 0) ||
+                    (cks.every_seconds > 0.0 &&
+                     std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+                         cks.every_seconds)) {
+                    periodic_checkpoint(sum, bar);
+                    last_checkpoint = Clock::now();
+                }
                 const auto now = Clock::now();
                 const double since = std::chrono::duration<double>(now - last_log).count();
                 if (!opt_.quiet && opt_.progress != RunOptions::Progress::None &&
@@ -178,13 +239,33 @@ public:
         } catch (const SimulationError& e) {
             sum.exit_code = exit_unstable;
             sum.error = e.what();
+            failed = true;
         }
         if (bar && !opt_.quiet && opt_.progress != RunOptions::Progress::None)
             fmt::print(err_, "\n");
         const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
-        // The final state is written unless the run failed (a failed state may hold NaN).
-        if (sum.exit_code == exit_ok)
-            write_outputs(next_frame, next_csv, out_dt, csv_dt, true);
+        if (failed) {
+            // The failed state may hold NaN: what is written is the state before the step.
+            save_last_good(sum);
+        } else if (interrupted) {
+            // No frame at this off-schedule time: a restart then writes exactly the frames an
+            // uninterrupted run would have.
+            sum.exit_code = exit_interrupted;
+            const auto path = checkpoint_path(dir_, spec_.name);
+            SolverState<Dim> s;
+            sim.save_state(s);
+            write_checkpoint<Dim>(path, checkpoint_header("signal"), s, output_state());
+            sum.checkpoint = path;
+        } else {
+            write_outputs(true);
+            if (checkpoints && cks.at_end && sim.time() >= end * (1.0 - 1e-12)) {
+                const auto path = checkpoint_path(dir_, spec_.name);
+                SolverState<Dim> s;
+                sim.save_state(s);
+                write_checkpoint<Dim>(path, checkpoint_header("end"), s, output_state());
+                sum.checkpoint = path;
+            }
+        }
 
         const auto q = sim.globals();
         lost = count_lost();
@@ -196,8 +277,8 @@ public:
             wall > 0 ? static_cast<double>(sum.particles) * static_cast<double>(sum.steps) / wall
                      : 0;
         for (std::size_t f = 0; f < q.mass.size(); ++f) {
-            sum.mass_change.push_back((q.mass[f] - mass0[f]) / mass0[f]);
-            sum.volume_change.push_back((q.volume[f] - vol0[f]) / vol0[f]);
+            sum.mass_change.push_back((q.mass[f] - mass0_[f]) / mass0_[f]);
+            sum.volume_change.push_back((q.volume[f] - vol0_[f]) / vol0_[f]);
         }
         sum.energy_end = q.total_energy();
         sum.energy_max = std::max(sum.energy_max, energy_max_);
@@ -206,7 +287,7 @@ public:
         sum.fallbacks = sim.fallback_total();
         sum.wall_corrections = sim.wall_corrections();
         sum.particles_lost = lost;
-        sum.min_wall_distance = std::isfinite(min_wall) ? min_wall / dx : 0.0;
+        sum.min_wall_distance = std::isfinite(min_wall_) ? min_wall_ / dx : 0.0;
         sum.neighbour_builds = sim.neighbour_builds();
         sum.rejected_steps = sim.rejected_steps();
         sum.min_dt = sim.min_dt_seen();
@@ -217,12 +298,37 @@ public:
     }
 
 private:
-    void open_outputs(const std::filesystem::path& dir) {
+    void open_outputs(const std::filesystem::path& dir, const OutputState* resume) {
         const auto& f = spec_.output.formats;
+        // A restart keeps the frames written before the checkpoint; later ones (of a run that
+        // went on after it) are overwritten as the restarted run writes them again.
+        auto existing = [&](const char* ext) {
+            std::vector<SeriesEntry> e;
+            if (!resume)
+                return e;
+            for (std::size_t k = 0; k < resume->frame_times.size(); ++k) {
+                const std::string file = io_detail::frame_stem(spec_.name, k) + ext;
+                if (!std::filesystem::exists(dir / file))
+                    restart_error(fmt::format("its frame {} is missing from the output directory "
+                                              "'{}' (restart in the run's directory or give it "
+                                              "with -o)",
+                                              file, dir.string()));
+                e.emplace_back(resume->frame_times[k], file);
+            }
+            return e;
+        };
         if (std::find(f.begin(), f.end(), "vtk") != f.end())
-            vtk_ = std::make_unique<VtkSeriesWriter>(dir, spec_.name);
-        if (std::find(f.begin(), f.end(), "hdf5") != f.end())
-            h5_ = std::make_unique<Hdf5SeriesWriter>(dir, spec_.name);
+            vtk_ = std::make_unique<VtkSeriesWriter>(dir, spec_.name, existing(".vtp"));
+        if (std::find(f.begin(), f.end(), "hdf5") != f.end()) {
+            auto e = existing(".h5");
+            try {
+                h5_ = std::make_unique<Hdf5SeriesWriter>(dir, spec_.name, std::move(e));
+            } catch (const std::runtime_error& x) {
+                if (!resume)
+                    throw;
+                restart_error(std::string("a frame it lists cannot be read: ") + x.what());
+            }
+        }
         std::vector<std::string> cols{
             "time",        "dt", "step", "kinetic_energy", "potential_energy", "internal_energy",
             "total_energy"};
@@ -246,23 +352,170 @@ private:
             cols.push_back("height_" + l.name);
         cols.push_back("mls_fallbacks");
         cols.push_back("wall_corrections");
-        csv_ = std::make_unique<CsvTimeSeries>(dir / (spec_.name + "_globals.csv"), cols);
+        const auto csv_path = dir / (spec_.name + "_globals.csv");
+        if (resume) {
+            // Rows after the checkpoint belong to the part of the run that is done again.
+            cut_csv(csv_path, *resume);
+            csv_ = std::make_unique<CsvTimeSeries>(csv_path, cols, CsvTimeSeries::Mode::Append);
+        } else {
+            csv_ = std::make_unique<CsvTimeSeries>(csv_path, cols);
+        }
     }
 
-    void write_outputs(Real& next_frame, Real& next_csv, Real out_dt, Real csv_dt, bool force) {
+    [[noreturn]] void restart_error(const std::string& what) const {
+        throw CheckpointError(fmt::format("checkpoint '{}': {}", opt_.restart->string(), what));
+    }
+
+    void cut_csv(const std::filesystem::path& path, const OutputState& o) const {
+        std::ifstream in(path, std::ios::binary);
+        if (!in)
+            restart_error(fmt::format("its time series '{}' cannot be read (restart in the run's "
+                                      "directory or give it with -o)",
+                                      path.string()));
+        std::string head(static_cast<std::size_t>(o.csv_bytes), '\0');
+        in.read(head.data(), o.csv_bytes);
+        const auto lines = std::count(head.begin(), head.end(), '\n');
+        if (in.gcount() != o.csv_bytes || lines != o.csv_rows + 1 ||
+            (!head.empty() && head.back() != '\n'))
+            restart_error(fmt::format("its time series '{}' does not hold the {} rows ({} bytes) "
+                                      "written before it",
+                                      path.string(), o.csv_rows, o.csv_bytes));
+        in.close();
+        std::error_code ec;
+        std::filesystem::resize_file(path, static_cast<std::uintmax_t>(o.csv_bytes), ec);
+        if (ec)
+            restart_error(fmt::format("cannot cut '{}' back to {} bytes: {}", path.string(),
+                                      o.csv_bytes, ec.message()));
+    }
+
+    void write_outputs(bool force) {
         auto& sim = *sim_;
         const Real t = sim.time();
         const Real eps = 1e-9 * std::max<Real>(1.0, spec_.time.end_time);
-        if (force || t >= next_csv - eps) {
+        if (force || t >= next_csv_ - eps) {
             csv_row();
-            while (next_csv <= t + eps)
-                next_csv += csv_dt;
+            while (next_csv_ <= t + eps)
+                next_csv_ += csv_dt_;
         }
-        if (out_dt > 0.0 && (t >= next_frame - eps || (force && t > last_frame_time_))) {
+        if (out_dt_ > 0.0 && (t >= next_frame_ - eps || (force && t > last_frame_time_))) {
             frame();
-            while (next_frame <= t + eps)
-                next_frame += out_dt;
+            while (next_frame_ <= t + eps)
+                next_frame_ += out_dt_;
         }
+    }
+
+    CheckpointCase checkpoint_header(std::string reason) const {
+        CheckpointCase h;
+        h.dimension = Dim;
+        h.case_text = case_text_;
+        h.case_source = spec_.source_file;
+        h.overrides = opt_.case_overrides;
+        h.reason = std::move(reason);
+        return h;
+    }
+
+    OutputState output_state() const {
+        OutputState o;
+        o.frame_times = frame_times_;
+        o.next_frame = next_frame_;
+        o.next_csv = next_csv_;
+        o.last_frame_time = last_frame_time_;
+        o.csv_rows = csv_rows_;
+        std::error_code ec;
+        const auto bytes = std::filesystem::file_size(csv_->path(), ec);
+        if (ec)
+            throw std::runtime_error("checkpoint: cannot size '" + csv_->path().string() +
+                                     "': " + ec.message());
+        o.csv_bytes = static_cast<std::int64_t>(bytes);
+        o.energy_start = energy_start_;
+        o.energy_max = energy_max_;
+        o.energy_scale = energy_scale_;
+        o.min_wall_distance = min_wall_;
+        o.mass0 = mass0_;
+        o.volume0 = vol0_;
+        return o;
+    }
+
+    // A failed periodic checkpoint leaves the previous one intact; the run itself is fine, so
+    // it goes on.
+    void periodic_checkpoint(RunSummary& sum, bool bar) {
+        const auto path = checkpoint_path(dir_, spec_.name);
+        const auto t0 = Clock::now();
+        try {
+            SolverState<Dim> s;
+            sim_->save_state(s);
+            write_checkpoint<Dim>(path, checkpoint_header("periodic"), s, output_state());
+            sum.checkpoint = path;
+        } catch (const std::exception& e) {
+            fmt::print(err_, "{}mlsph-run: warning: {}\n", bar ? "\n" : "", e.what());
+            return;
+        }
+        if (!opt_.quiet && opt_.progress != RunOptions::Progress::None && !bar) {
+            std::error_code ec;
+            const auto bytes = std::filesystem::file_size(path, ec);
+            fmt::print(out_, "  checkpoint at t {:.4f} s, step {}: {} ({}, {:.3f} s)\n",
+                       sim_->time(), sim_->steps(), path.string(),
+                       human_bytes(static_cast<double>(bytes)),
+                       std::chrono::duration<double>(Clock::now() - t0).count());
+        }
+    }
+
+    // The step that failed started from last_good_: keep that state as a checkpoint (to look at
+    // or to rerun the failing step) and as the series' last frame, never the failed one.
+    void save_last_good(RunSummary& sum) {
+        sum.last_good_time = last_good_.time;
+        sum.last_good_step = last_good_.steps;
+        const auto path = last_good_path(dir_, spec_.name);
+        try {
+            write_checkpoint<Dim>(path, checkpoint_header("last good state"), last_good_,
+                                  output_state());
+            sum.last_good_checkpoint = path;
+        } catch (const std::exception& e) {
+            fmt::print(err_, "mlsph-run: could not write the last good state: {}\n", e.what());
+        }
+        try {
+            sim_->restore_state(last_good_);
+            sim_->evaluate_rates(); // the frame's diagnostic fields belong to that state too
+            if (out_dt_ > 0.0 && sim_->time() > last_frame_time_) {
+                frame();
+                sum.last_good_frame = true;
+            }
+        } catch (const std::exception& e) {
+            fmt::print(err_, "mlsph-run: could not write the last good state as a frame: {}\n",
+                       e.what());
+        }
+    }
+
+    // The checkpoint must be of this scene: same particles (by id), walls where the scene has
+    // them, a time before the end.
+    void check_checkpoint(const Checkpoint<Dim>& c) const {
+        const auto& ps = sim_->particles();
+        const auto& cp = c.solver.particles;
+        if (cp.size() != ps.size())
+            restart_error(fmt::format("it holds {} particles, the scene of case '{}' has {}",
+                                      cp.size(), spec_.name, ps.size()));
+        std::vector<Index> where(static_cast<std::size_t>(ps.size()), -1);
+        for (Index i = 0; i < ps.size(); ++i) {
+            const std::int64_t id = ps.id[i];
+            if (id >= 0 && id < ps.size())
+                where[static_cast<std::size_t>(id)] = i;
+        }
+        for (Index k = 0; k < cp.size(); ++k) {
+            const Index i = where[static_cast<std::size_t>(cp.id[k])];
+            const bool wall = cp.kind[k] == ParticleKind::Wall;
+            if (i < 0 || cp.kind[k] != ps.kind[i] || cp.fluid[k] != ps.fluid[i] ||
+                (wall && (cp.position[k] != ps.position[i] || cp.mass[k] != ps.mass[i])))
+                restart_error(
+                    fmt::format("particle id {} ({} {}) does not match the scene of case '{}'",
+                                cp.id[k], wall ? "wall" : "fluid", cp.fluid[k], spec_.name));
+        }
+        if (c.output.mass0.size() != spec_.fluids.size())
+            restart_error(fmt::format("it has references for {} fluids, the case has {}",
+                                      c.output.mass0.size(), spec_.fluids.size()));
+        if (!(c.solver.time < spec_.time.end_time * (1.0 - 1e-12)))
+            restart_error(fmt::format("it is at t = {} s, not before time.end = {} s; continue "
+                                      "further with --set time.end=LATER",
+                                      c.solver.time, spec_.time.end_time));
     }
 
     void frame() {
@@ -308,6 +561,7 @@ private:
         if (h5_)
             h5_->write(fr);
         ++frames_;
+        frame_times_.push_back(sim.time());
         last_frame_time_ = sim.time();
     }
 
@@ -399,6 +653,7 @@ private:
         row.push_back(static_cast<double>(sim.fallbacks()));
         row.push_back(static_cast<double>(sim.wall_corrections()));
         csv_->append(row);
+        ++csv_rows_;
     }
 
     // Potential energy of the fluid above its lowest particle: the scale against which energy
@@ -488,6 +743,21 @@ private:
     void print_summary(const RunSummary& s) {
         if (!s.error.empty())
             fmt::print(err_, "mlsph-run: the run stopped: {}\n", s.error);
+        if (!s.last_good_checkpoint.empty() || s.last_good_frame)
+            fmt::print(err_,
+                       "mlsph-run: the last good state (t = {:.9g} s, step {}, the start of the "
+                       "failing step) is {}{}{}\n",
+                       s.last_good_time, s.last_good_step,
+                       s.last_good_checkpoint.empty() ? std::string()
+                                                      : "in " + s.last_good_checkpoint.string(),
+                       !s.last_good_checkpoint.empty() && s.last_good_frame ? " and " : "",
+                       s.last_good_frame ? fmt::format("frame {} of the series", s.frames - 1)
+                                         : std::string());
+        if (s.exit_code == exit_interrupted)
+            fmt::print(err_,
+                       "mlsph-run: interrupted at t = {:.9g} s, step {}; checkpoint {}; continue "
+                       "with: mlsph-run --restart {}\n",
+                       s.simulated_time, s.steps, s.checkpoint.string(), s.checkpoint.string());
         fmt::print(out_,
                    "summary: {} steps to t = {:.6g} s in {:.2f} s wall, {:.3g} particle-steps/s, "
                    "{} frames\n",
@@ -536,10 +806,21 @@ private:
         for (std::size_t f = 0; f < spec_.fluids.size(); ++f)
             names += fmt::format("{}\"{}\"", f ? ", " : "", spec_.fluids[f].name);
         j += fmt::format("  \"fluids\": [{}],\n", names);
-        std::string err;
-        for (char c : s.error)
-            err += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-        j += fmt::format("  \"error\": \"{}\",\n", err);
+        auto esc = [](const std::string& v) {
+            std::string r;
+            for (char c : v)
+                r += (c == '"' || c == '\\') ? std::string("\\") + c
+                     : c == '\n'             ? std::string("\\n")
+                                             : std::string(1, c);
+            return r;
+        };
+        j += fmt::format("  \"error\": \"{}\",\n", esc(s.error));
+        j += fmt::format("  \"checkpoint\": \"{}\",\n", esc(s.checkpoint.string()));
+        j += fmt::format("  \"last_good_checkpoint\": \"{}\",\n",
+                         esc(s.last_good_checkpoint.string()));
+        j += fmt::format("  \"last_good_frame\": {},\n", s.last_good_frame ? "true" : "false");
+        num("last_good_time", s.last_good_time);
+        num("last_good_step", static_cast<double>(s.last_good_step));
         num("exit_code", s.exit_code);
         num("steps", static_cast<double>(s.steps));
         num("simulated_time", s.simulated_time);
@@ -587,6 +868,16 @@ private:
     std::int64_t frames_ = 0;
     Real last_frame_time_ = -1.0;
     double energy_max_ = -std::numeric_limits<double>::infinity();
+    // What a checkpoint needs besides the solver (OutputState).
+    std::filesystem::path dir_;
+    std::string case_text_;
+    Real out_dt_ = 0.0, csv_dt_ = 0.0, next_frame_ = 0.0, next_csv_ = 0.0;
+    std::vector<double> frame_times_;
+    std::int64_t csv_rows_ = 0;
+    double energy_start_ = 0.0, energy_scale_ = 0.0;
+    Real min_wall_ = std::numeric_limits<Real>::infinity();
+    std::vector<Real> mass0_, vol0_;
+    SolverState<Dim> last_good_;
 };
 
 template <int Dim>
@@ -600,6 +891,88 @@ RunSummary run_dim(const CaseSpec& spec, const RunOptions& opt, std::ostream& ou
 }
 
 } // namespace
+
+std::filesystem::path checkpoint_path(const std::filesystem::path& dir, const std::string& name) {
+    return dir / (name + ".checkpoint.h5");
+}
+
+std::filesystem::path last_good_path(const std::filesystem::path& dir, const std::string& name) {
+    return dir / (name + ".last_good.h5");
+}
+
+namespace {
+
+std::string override_key(const std::string& o) {
+    std::string k = o.substr(0, o.find('='));
+    const auto b = k.find_first_not_of(" \t");
+    const auto e = k.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : k.substr(b, e - b + 1);
+}
+
+// Keys a restart may change: they do not alter the steps already taken or to come.
+bool changeable_on_restart(const std::string& key) {
+    return key == "time.end" || key.rfind("checkpoint.", 0) == 0;
+}
+
+std::string join_overrides(const std::vector<std::string>& v) {
+    if (v.empty())
+        return "none";
+    std::string r;
+    for (const auto& o : v)
+        r += (r.empty() ? "" : " ") + ("--set " + o);
+    return r;
+}
+
+} // namespace
+
+CaseSpec restart_case(const std::filesystem::path& checkpoint,
+                      const std::optional<std::filesystem::path>& case_file,
+                      const std::vector<std::string>& overrides, RunOptions& options) {
+    const CheckpointCase h = read_checkpoint_case(checkpoint);
+    const std::string where = "checkpoint '" + checkpoint.string() + "'";
+    std::vector<std::string> fixed, extra, stored_fixed;
+    for (const auto& o : overrides)
+        (changeable_on_restart(override_key(o)) ? extra : fixed).push_back(o);
+    for (const auto& o : h.overrides)
+        if (!changeable_on_restart(override_key(o)))
+            stored_fixed.push_back(o);
+    if (case_file) {
+        std::ifstream in(*case_file, std::ios::binary);
+        if (!in)
+            throw CaseError(Diagnostic{case_file->string(), 0, "", "", "cannot read the file"});
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        const std::string text = ss.str();
+        if (text != h.case_text) {
+            int line = 1;
+            const auto n = std::min(text.size(), h.case_text.size());
+            for (std::size_t i = 0; i < n && text[i] == h.case_text[i]; ++i)
+                line += text[i] == '\n';
+            throw CheckpointError(fmt::format(
+                "{} was written for another case: '{}' differs from the case stored in it "
+                "(stored from '{}'; first difference on line {}); restart without a case file "
+                "to run the stored case",
+                where, case_file->string(), h.case_source, line));
+        }
+        if (fixed != stored_fixed)
+            throw CheckpointError(fmt::format(
+                "{} was written with {}, not {} (only time.end and checkpoint.* may change on "
+                "a restart)",
+                where, join_overrides(stored_fixed), join_overrides(fixed)));
+    } else if (!fixed.empty()) {
+        throw CheckpointError(fmt::format(
+            "{}: --set {} cannot change the case of a restart (only time.end and checkpoint.* "
+            "may change; the case is the one stored in the checkpoint)",
+            where, fixed.front()));
+    }
+    std::vector<std::string> all = h.overrides;
+    all.insert(all.end(), extra.begin(), extra.end());
+    CaseSpec spec = parse_case(h.case_text, h.case_source, all);
+    options.restart = checkpoint;
+    options.case_text = h.case_text;
+    options.case_overrides = all;
+    return spec;
+}
 
 RunSummary run_case(const CaseSpec& spec, const RunOptions& options, std::ostream& out,
                     std::ostream& err) {

@@ -4,6 +4,7 @@
 // can run cases too.
 #include "mlsph/case/case_spec.hpp"
 
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -22,6 +23,16 @@ struct RunOptions {
     enum class Progress { Auto, Bar, Lines, None } progress = Progress::Auto;
     double log_interval_seconds = 10.0; ///< log lines: at most one per this wall time
     std::int64_t max_steps = -1;        ///< stop after this many steps (tests); -1: no limit
+    /// Continue the run saved in this checkpoint (docs/restart.md); the spec must be the case
+    /// stored in it (restart_case gives it).
+    std::optional<std::filesystem::path> restart;
+    /// The case as read, stored in every checkpoint so that a restart runs the same case: the
+    /// file's text (empty: spec.source_file is read) and the --set options.
+    std::string case_text;
+    std::vector<std::string> case_overrides;
+    /// Polled after every step: nonzero (set by a signal handler) finishes the run there with a
+    /// checkpoint and exit_interrupted. Only a flag, so the handler stays async-signal-safe.
+    const volatile std::sig_atomic_t* stop_request = nullptr;
 };
 
 /// What a run did (also printed as the summary).
@@ -47,7 +58,14 @@ struct RunSummary {
     double min_dt = 0.0;
     std::int64_t frames = 0;
     std::filesystem::path output_directory;
-    std::string error; ///< the diagnosis of a run that stopped
+    std::string error;                ///< the diagnosis of a run that stopped
+    std::filesystem::path checkpoint; ///< the last checkpoint written (empty: none)
+    /// A run that stopped itself: the checkpoint of the state at the start of the failing step
+    /// (empty if it could not be written) and its time and step.
+    std::filesystem::path last_good_checkpoint;
+    double last_good_time = 0.0;
+    std::int64_t last_good_step = -1;
+    bool last_good_frame = false; ///< that state was written as the series' last frame
 };
 
 /// Exit codes of mlsph-run.
@@ -56,7 +74,22 @@ enum ExitCode : int {
     exit_failure = 1,   ///< I/O or internal error
     exit_bad_input = 2, ///< the case file (or command line) is invalid
     exit_unstable = 3,  ///< the run stopped itself with a diagnosis (non-finite state, dt collapse)
+    exit_interrupted = 4, ///< SIGINT / SIGTERM: stopped after a step, with a checkpoint to restart
 };
+
+/// The checkpoint file of a case's runs in an output directory: DIR/NAME.checkpoint.h5; the
+/// state before a failed step goes to DIR/NAME.last_good.h5.
+std::filesystem::path checkpoint_path(const std::filesystem::path& dir, const std::string& name);
+std::filesystem::path last_good_path(const std::filesystem::path& dir, const std::string& name);
+
+/// The case of a restart from `checkpoint`: the case text and --set options stored in it, plus
+/// `overrides`, which may only set time.end and checkpoint.* (anything else would not continue
+/// the same run). With `case_file`, its text must be the stored one and the other overrides the
+/// stored ones. Fills options.restart, case_text and case_overrides. Throws CheckpointError
+/// (unusable checkpoint, another case) or CaseError (a bad override).
+CaseSpec restart_case(const std::filesystem::path& checkpoint,
+                      const std::optional<std::filesystem::path>& case_file,
+                      const std::vector<std::string>& overrides, RunOptions& options);
 
 /// Runs spec; writes output and the CSV time series; prints progress and the summary to `out`
 /// (errors to `err`). Throws CaseError for problems found while building the scene.

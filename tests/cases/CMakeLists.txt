@@ -65,3 +65,15 @@ if(PVPYTHON)
       FIXTURES_REQUIRED ${base}_output TIMEOUT 300)
   endforeach()
 endif()
+
+# Checkpoints, restarts and stopping (docs/restart.md): a restarted run gives the same bits as an
+# uninterrupted one; SIGINT / SIGTERM / SIGKILL leave complete files; a run that stops itself
+# keeps its last good state; bad checkpoints are refused with exit 2.
+if(EXISTS /usr/bin/python3)
+  foreach(mode bitwise kill failure bad)
+    add_test(NAME restart_${mode}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py ${mode} --run ${RUN}
+        --case ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_${mode})
+    set_tests_properties(restart_${mode} PROPERTIES LABELS "restart;cli" TIMEOUT 300)
+  endforeach()
+endif()

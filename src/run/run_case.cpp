@@ -967,7 +967,10 @@ CaseSpec restart_case(const std::filesystem::path& checkpoint,
     }
     std::vector<std::string> all = h.overrides;
     all.insert(all.end(), extra.begin(), extra.end());
-    CaseSpec spec = parse_case(h.case_text, h.case_source, all);
+    // Problems in the stored case are reported as in the stored file.
+    CaseSpec spec =
+        parse_case(h.case_text, h.case_source + " (stored in " + checkpoint.string() + ")", all);
+    spec.source_file = h.case_source;
     options.restart = checkpoint;
     options.case_text = h.case_text;
     options.case_overrides = all;

@@ -205,6 +205,15 @@ def check_complete_series(d):
                 a = f[ds][()]
                 check(a.shape == dims, f"{file}:{ds} has shape {a.shape}, the .xdmf says {dims}")
                 check(np.all(np.isfinite(a)), f"{file}:{ds} holds NaN or Inf")
+    # Frames renamed into place but not yet listed (killed between the two renames) are
+    # complete too.
+    for f in glob.glob(os.path.join(d, NAME + "_[0-9]*.vtp")):
+        check_vtp(f)
+    for f in glob.glob(os.path.join(d, NAME + "_[0-9]*.h5")):
+        with h5py.File(f, "r") as h:
+            n = h["points"].shape[0]
+            for k in h["fields"]:
+                check(h["fields"][k].shape[0] == n, f"{f}: fields/{k} has the wrong length")
     lines = open(os.path.join(d, NAME + "_globals.csv"), "rb").read().split(b"\n")
     check(lines[-1] == b"", "the CSV ends in a partial line")
     ncol = lines[0].count(b",")

@@ -790,9 +790,9 @@ void read_particles(Ctx& c, const toml::table& root, CaseSpec& s) {
     if (!t)
         return;
     const std::string p = "particles";
-    check_keys(
-        c, *t, p,
-        {"spacing", "kernel", "h_over_dx", "mls_weighting", "mls_derivative", "mls_max_condition"});
+    check_keys(c, *t, p,
+               {"spacing", "kernel", "h_over_dx", "mls_weighting", "mls_derivative",
+                "mls_max_condition", "jitter", "jitter_seed"});
     read_number(c, *t, p, "spacing", s.spacing, positive, true);
     read_enum<KernelType>(c, *t, p, "kernel", s.kernel,
                           {{"cubic_spline", KernelType::CubicSpline},
@@ -804,6 +804,9 @@ void read_particles(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_enum<MlsDerivative>(c, *t, p, "mls_derivative", s.mls_derivative,
                              {{"full", MlsDerivative::Full}, {"diffuse", MlsDerivative::Diffuse}});
     read_number(c, *t, p, "mls_max_condition", s.mls_max_condition, Range{1.0, inf, true, false});
+    // Below half a spacing two neighbours can never meet and no particle reaches a wall.
+    read_number(c, *t, p, "jitter", s.jitter, Range{0.0, 0.5, false, true});
+    read_int(c, *t, p, "jitter_seed", s.jitter_seed, 0, std::numeric_limits<int>::max(), ">= 0");
 }
 
 void read_physics(Ctx& c, const toml::table& root, CaseSpec& s) {

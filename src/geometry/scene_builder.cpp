@@ -67,6 +67,37 @@ std::string key_of(const SourceRef& where, const std::string& fallback) {
     return where.key.empty() ? fallback : where.key;
 }
 
+// ---- initial disorder ----
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny generator whose output is fixed by the
+/// algorithm, unlike std::uniform_real_distribution's, so a jittered scene is the same on every
+/// standard library.
+struct SplitMix64 {
+    std::uint64_t state;
+    std::uint64_t next() {
+        std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; } // [0, 1)
+};
+
+/// A point uniform in the unit ball, drawn from particle i's own stream so that the offset of a
+/// particle does not depend on how many others there are or on their order.
+template <int Dim>
+Vec<Dim> ball_offset(int seed, Index i) {
+    SplitMix64 g{(static_cast<std::uint64_t>(seed) << 32) ^ static_cast<std::uint64_t>(i)};
+    g.next();
+    while (true) {
+        Vec<Dim> v;
+        for (int k = 0; k < Dim; ++k)
+            v[k] = 2.0 * g.uniform() - 1.0;
+        if (v.squaredNorm() <= 1.0)
+            return v;
+    }
+}
+
 // ---- lattice ----
 
 /// Tie-break for lattice points lying exactly on a region boundary: containment is evaluated at
@@ -574,6 +605,23 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
         }
         if (scene.fluid_counts[f] == 0)
             fail(fl.where, "", fmt::format("fluid \"{}\" has no particles", fl.name));
+    }
+
+    // ---- initial disorder: fluid particles off the lattice by at most jitter * dx ----
+    // Lattice points keep dx/2 from every wall and dx from each other, so with jitter < 1/2 no
+    // particle enters a wall and no two coincide.
+    if (spec.jitter > 0.0) {
+        const Index n_fluid = ps.size();
+        for (Index i = 0; i < n_fluid; ++i) {
+            Vec<Dim>& x = ps.position[static_cast<std::size_t>(i)];
+            x += spec.jitter * dx * ball_offset<Dim>(spec.jitter_seed, i);
+            for (int k = 0; k < Dim; ++k) {
+                if (!s.domain.periodic[static_cast<std::size_t>(k)])
+                    continue;
+                const Real lo = s.domain.box.lo[k], L = s.domain.box.hi[k] - lo;
+                x[k] = lo + (x[k] - lo) - L * std::floor((x[k] - lo) / L);
+            }
+        }
     }
 
     // ---- wall particles ----

@@ -96,6 +96,8 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(s.mls_weighting, MlsWeighting::VolumeWeighted);
     EXPECT_EQ(s.mls_derivative, MlsDerivative::Diffuse);
     EXPECT_DOUBLE_EQ(s.mls_max_condition, 1e8);
+    EXPECT_DOUBLE_EQ(s.jitter, 0.1);
+    EXPECT_EQ(s.jitter_seed, 3);
     EXPECT_EQ(s.gravity, (V3{0.5, -9.81, 0}));
 
     ASSERT_EQ(s.fluids.size(), 2u);
@@ -110,19 +112,19 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(w.initial_velocity, (V3{0.1, 0, 0}));
     EXPECT_FALSE(w.hydrostatic_init);
     EXPECT_EQ(w.where.file, f);
-    EXPECT_EQ(w.where.line, 19);
+    EXPECT_EQ(w.where.line, 21);
     EXPECT_EQ(w.where.key, "fluid[0]");
     ASSERT_EQ(w.regions.size(), 2u);
     EXPECT_EQ(w.regions[0].shape, RegionSpec::Shape::Box);
     EXPECT_EQ(w.regions[0].box_min, (V3{0, 0, 0}));
     EXPECT_EQ(w.regions[0].box_max, (V3{0.5, 1.0, 0}));
     EXPECT_EQ(w.regions[0].where.file, f);
-    EXPECT_EQ(w.regions[0].where.line, 30);
+    EXPECT_EQ(w.regions[0].where.line, 32);
     EXPECT_EQ(w.regions[0].where.key, "fluid[0].region[0].box");
     EXPECT_EQ(w.regions[1].shape, RegionSpec::Shape::Polygon);
     using P = std::array<double, 2>;
     EXPECT_EQ(w.regions[1].polygon, (std::vector<P>{{0.5, 0.0}, {0.8, 0.0}, {0.5, 0.3}}));
-    EXPECT_EQ(w.regions[1].where.line, 33);
+    EXPECT_EQ(w.regions[1].where.line, 35);
     EXPECT_EQ(w.regions[1].where.key, "fluid[0].region[1].polygon");
 
     const FluidSpec& o = s.fluids[1];
@@ -134,7 +136,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_DOUBLE_EQ(o.eos.sound_speed, 20.0); // sqrt(1 * 3.6e5 / 900)
     EXPECT_DOUBLE_EQ(o.eos.background_pressure, 0);
     EXPECT_TRUE(o.hydrostatic_init);
-    EXPECT_EQ(o.where.line, 35);
+    EXPECT_EQ(o.where.line, 37);
     EXPECT_EQ(o.where.key, "fluid[1]");
     ASSERT_EQ(o.regions.size(), 1u);
     EXPECT_EQ(o.regions[0].box_min, (V3{1.2, 0, 0}));
@@ -145,7 +147,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(s.walls.tank->box_min, (V3{0, 0, 0}));
     EXPECT_EQ(s.walls.tank->box_max, (V3{1.6, 1.2, 0}));
     EXPECT_EQ(s.walls.tank->where.key, "walls.tank");
-    EXPECT_EQ(s.walls.tank->where.line, 46);
+    EXPECT_EQ(s.walls.tank->where.line, 48);
     EXPECT_EQ(s.walls.tank_sides, (std::vector<std::string>{"left", "right", "bottom", "top"}));
     EXPECT_EQ(s.walls.layers, 4);
     EXPECT_EQ(s.walls.condition, WallCondition::NoSlip);
@@ -157,7 +159,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(s.walls.obstacles[1].shape, RegionSpec::Shape::Polygon);
     EXPECT_EQ(s.walls.obstacles[1].polygon.size(), 4u);
     EXPECT_EQ(s.walls.obstacles[1].where.key, "walls.obstacle[1].polygon");
-    EXPECT_EQ(s.walls.obstacles[1].where.line, 56);
+    EXPECT_EQ(s.walls.obstacles[1].where.line, 58);
 
     ASSERT_TRUE(s.domain.box.has_value());
     EXPECT_EQ(s.domain.box->box_min, (V3{-0.1, -0.1, 0}));
@@ -210,6 +212,8 @@ TEST(CaseReader, DefaultsApply) {
     EXPECT_EQ(s.mls_weighting, MlsWeighting::Classical);
     EXPECT_EQ(s.mls_derivative, MlsDerivative::Full);
     EXPECT_DOUBLE_EQ(s.mls_max_condition, 1e6);
+    EXPECT_EQ(s.jitter, 0.0);
+    EXPECT_EQ(s.jitter_seed, 0);
     EXPECT_EQ(s.gravity, (V3{0, -9.81, 0}));
     ASSERT_EQ(s.fluids.size(), 1u);
     EXPECT_DOUBLE_EQ(s.fluids[0].viscosity, 0.0);

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <string>
@@ -293,6 +295,70 @@ TEST(SceneBuilder, ObstacleIsFilledWithWallParticles) {
     EXPECT_EQ(sc.walls.size(), 5u);
     EXPECT_NEAR(sc.walls.signed_distance(Vec2d(2.2, 0.6)), 0.1, 1e-12);
     EXPECT_NEAR(sc.walls.signed_distance(Vec2d(3.0, 1.0)), std::sqrt(0.5), 1e-12);
+}
+
+TEST(SceneBuilder, JitterMovesFluidParticlesWithinTheBallReproducibly) {
+    CaseSpec spec = dam_break();
+    const Scene<2> lattice = build_scene<2>(spec);
+    spec.jitter = 0.3;
+    spec.jitter_seed = 7;
+    const Scene<2> a = build_scene<2>(spec);
+    const Scene<2> b = build_scene<2>(spec);
+    spec.jitter_seed = 8;
+    const Scene<2> c = build_scene<2>(spec);
+    ASSERT_EQ(a.particles.size(), lattice.particles.size());
+    ASSERT_EQ(a.wall_count, lattice.wall_count);
+    const Index nf = a.fluid_count();
+    ASSERT_EQ(nf, 200);
+    const double dx = spec.spacing;
+    double max_shift = 0.0;
+    Vec2d mean = Vec2d::Zero();
+    Index differ_by_seed = 0;
+    for (Index i = 0; i < a.particles.size(); ++i) {
+        const auto iu = static_cast<std::size_t>(i);
+        const Vec2d d = a.particles.position[iu] - lattice.particles.position[iu];
+        EXPECT_EQ(a.particles.position[iu], b.particles.position[iu])
+            << "same seed, particle " << i;
+        if (i >= nf) {
+            EXPECT_EQ(d.norm(), 0.0) << "wall particle " << i << " moved";
+            continue;
+        }
+        EXPECT_LE(d.norm(), 0.3 * dx * (1 + 1e-12)) << "particle " << i;
+        max_shift = std::max(max_shift, d.norm());
+        mean += d / static_cast<double>(nf);
+        differ_by_seed += a.particles.position[iu] != c.particles.position[iu];
+        EXPECT_GT(a.walls.signed_distance(a.particles.position[iu]), (0.5 - 0.3) * dx * (1 - 1e-9));
+    }
+    // Uniform in the ball: P(|d| < 0.2 dx) = (0.2 / 0.3)^2 per particle, so all 200 below that
+    // has probability 1e-70; the mean of 200 offsets has a standard deviation of
+    // 0.3 dx / (2 sqrt(200)) = 0.011 dx per component (5 sigma below).
+    EXPECT_GT(max_shift, 0.2 * dx);
+    EXPECT_LT(mean.norm(), 0.055 * dx);
+    EXPECT_EQ(differ_by_seed, nf);
+    // Neighbours on the lattice are dx apart and each moves at most 0.3 dx.
+    double closest = std::numeric_limits<double>::infinity();
+    for (Index i = 0; i < nf; ++i)
+        for (Index j = i + 1; j < nf; ++j)
+            closest = std::min(closest, (a.particles.position[static_cast<std::size_t>(i)] -
+                                         a.particles.position[static_cast<std::size_t>(j)])
+                                            .norm());
+    EXPECT_GE(closest, (1.0 - 2 * 0.3) * dx * (1 - 1e-12));
+    EXPECT_LT(closest, 0.9 * dx);
+}
+
+TEST(SceneBuilder, JitterWrapsAPeriodicDirection) {
+    CaseSpec spec = dam_break();
+    spec.walls.tank = box_region({0, 0, 0}, {1, 3, 0}, "walls.tank", 20);
+    RegionSpec box = box_region({0, 0, 0}, {1, 3, 0}, "domain");
+    spec.domain.box = box;
+    spec.domain.periodic = {true, false, false};
+    spec.jitter = 0.45;
+    const Scene<2> sc = build_scene<2>(spec);
+    for (Index i = 0; i < sc.fluid_count(); ++i) {
+        const double x = sc.particles.position[static_cast<std::size_t>(i)][0];
+        EXPECT_GE(x, 0.0);
+        EXPECT_LT(x, 1.0);
+    }
 }
 
 TEST(SceneBuilder, Box3DInA3DTank) {

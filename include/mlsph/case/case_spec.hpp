@@ -134,6 +134,11 @@ struct CaseSpec {
     /// MLS fallback to order 0 when the 1-norm condition number of the scaled moment matrix
     /// exceeds this.
     double mls_max_condition = 1e6;
+    /// Initial disorder: every fluid particle is moved off its lattice point by a random
+    /// displacement of length at most jitter * dx (uniform in the ball), reproducibly from
+    /// jitter_seed. jitter < 0.5 keeps particles apart and off the walls.
+    double jitter = 0.0;
+    int jitter_seed = 0;
 
     std::array<double, 3> gravity{0, -9.81, 0};
     std::vector<FluidSpec> fluids;

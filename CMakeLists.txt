@@ -17,6 +17,7 @@ option(MLSPH_BUILD_TESTS "Build the tests" ON)
 option(MLSPH_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 option(MLSPH_BUILD_APPS "Build mlsph-run" ON)
 option(MLSPH_NATIVE "Tune for the building machine (-march=native)" OFF)
+option(MLSPH_BUILD_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz-case-reader)" OFF)
 set(MLSPH_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
 include(GNUInstallDirs)
@@ -60,6 +61,10 @@ endif()
 if(MLSPH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(MLSPH_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(MLSPH_BUILD_BENCH)

@@ -1195,10 +1195,127 @@ std::vector<Step> parse_key_path(std::string_view key, std::string& error) {
     }
 }
 
+// ------------------------------------------------------------------------------------------
+// Input that the packaged toml++ (3.3.0) must not see
+
+/// Where text would make toml++ 3.3.0 classify a non-ASCII code point as whitespace: its
+/// is_non_ascii_horizontal_whitespace() reaches TOML_UNREACHABLE for most of U+00A1..U+0499 and
+/// U+FB26..U+FEFE (undefined behaviour; upstream issues #190 and #295, found here by
+/// scripts/fuzz-case-reader). It does so only outside strings and comments, where TOML allows no
+/// non-ASCII character anyway, and in a multi-line basic string right after a backslash. This
+/// lexer finds the first such place; the text before it is lexed as toml++ lexes it, and what
+/// comes after toml++'s own first error does not matter.
+struct UnsafeText {
+    std::size_t offset = 0;
+    std::string message;
+};
+
+std::string code_point_at(std::string_view t, std::size_t i) {
+    const auto b = static_cast<unsigned char>(t[i]);
+    const int len = b >= 0xF0 ? 4 : b >= 0xE0 ? 3 : b >= 0xC0 ? 2 : 1;
+    if (len == 1 || i + static_cast<std::size_t>(len) > t.size())
+        return fmt::format("the byte 0x{:02X}", b);
+    std::uint32_t cp = b & (0x7Fu >> len);
+    for (int k = 1; k < len; ++k) {
+        const auto c = static_cast<unsigned char>(t[i + static_cast<std::size_t>(k)]);
+        if ((c & 0xC0u) != 0x80u)
+            return fmt::format("the byte 0x{:02X}", b);
+        cp = (cp << 6) | (c & 0x3Fu);
+    }
+    return fmt::format("the character U+{:04X} '{}'", cp,
+                       t.substr(i, static_cast<std::size_t>(len)));
+}
+
+std::optional<UnsafeText> unsafe_for_toml(std::string_view t) {
+    enum class In { Outside, Comment, Basic, MultiBasic, Literal, MultiLiteral } in = In::Outside;
+    const auto non_ascii = [&](std::size_t i) { return static_cast<unsigned char>(t[i]) >= 0x80; };
+    const auto ws = [&](std::size_t i) {
+        return t[i] == ' ' || t[i] == '\t' || t[i] == '\n' || t[i] == '\r';
+    };
+    const auto run_of = [&](std::size_t i, char q) {
+        std::size_t n = 0;
+        while (i + n < t.size() && t[i + n] == q)
+            ++n;
+        return n;
+    };
+    std::size_t i = t.starts_with("\xEF\xBB\xBF") ? 3 : 0; // a UTF-8 byte-order mark
+    while (i < t.size()) {
+        const char ch = t[i];
+        switch (in) {
+        case In::Outside:
+            if (non_ascii(i))
+                return UnsafeText{i, code_point_at(t, i) +
+                                         " outside a string or comment (TOML allows characters "
+                                         "beyond ASCII only in quotes and after #)"};
+            if (ch == '#') {
+                in = In::Comment;
+            } else if (ch == '"' || ch == '\'') {
+                const bool multi = run_of(i, ch) >= 3;
+                in = ch == '"' ? (multi ? In::MultiBasic : In::Basic)
+                               : (multi ? In::MultiLiteral : In::Literal);
+                i += multi ? 3 : 1;
+                continue;
+            }
+            ++i;
+            break;
+        case In::Comment:
+            if (ch == '\n')
+                in = In::Outside;
+            ++i;
+            break;
+        case In::Basic:
+        case In::Literal:
+            if (ch == '\n' || ch == (in == In::Basic ? '"' : '\''))
+                in = In::Outside;
+            i += (ch == '\\' && in == In::Basic && i + 1 < t.size() && t[i + 1] != '\n') ? 2 : 1;
+            break;
+        case In::MultiLiteral:
+        case In::MultiBasic: {
+            const char q = in == In::MultiBasic ? '"' : '\'';
+            if (ch == q) {
+                const std::size_t n = run_of(i, q);
+                if (n >= 3)
+                    in = In::Outside; // up to two more quotes belong to the string
+                i += n;
+                break;
+            }
+            if (ch != '\\' || in == In::MultiLiteral) {
+                ++i;
+                break;
+            }
+            // A backslash: an escape, or a line-ending backslash that trims what follows.
+            if (i + 1 >= t.size())
+                return std::nullopt;
+            if (non_ascii(i + 1))
+                return UnsafeText{i + 1, code_point_at(t, i + 1) + " after a backslash in a "
+                                                                   "multi-line string (not an "
+                                                                   "escape sequence)"};
+            if (!ws(i + 1)) {
+                i += 2;
+                break;
+            }
+            std::size_t j = i + 1;
+            while (j < t.size() && ws(j))
+                ++j;
+            if (j < t.size() && non_ascii(j))
+                return UnsafeText{j, code_point_at(t, j) +
+                                         " right after a line-ending backslash in a multi-line "
+                                         "string: the TOML library cannot read this; put the "
+                                         "character elsewhere or drop the backslash"};
+            i = j;
+            break;
+        }
+        }
+    }
+    return std::nullopt;
+}
+
 /// The node for an override's value, with the override as its source.
 toml::table parse_override_value(std::string_view value, const std::string& source) {
     const std::string src(source);
     auto parse_one = [&](const std::string& text) -> std::optional<toml::table> {
+        if (unsafe_for_toml(text))
+            return std::nullopt; // not a TOML value: it is taken as a string below
         try {
             toml::table doc = toml::parse(std::string_view(text), std::string_view(src));
             if (doc.size() == 1 && doc.get("v"))
@@ -1349,6 +1466,15 @@ CaseSpec parse_case(std::string_view text, std::string_view source_name,
     Ctx c;
     c.file = std::string(source_name);
     toml::table root;
+    if (const auto bad = unsafe_for_toml(text)) {
+        Diagnostic d;
+        d.file = c.file;
+        d.line =
+            1 + static_cast<int>(std::count(
+                    text.begin(), text.begin() + static_cast<std::ptrdiff_t>(bad->offset), '\n'));
+        d.message = "TOML syntax error: " + bad->message;
+        throw CaseError(std::move(d));
+    }
     try {
         root = toml::parse(text, source_name);
     } catch (const toml::parse_error& e) {

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace mlsph;
@@ -381,6 +382,42 @@ TEST(CaseReaderRobustness, BinaryGarbage) {
     EXPECT_NE(std::string(e.what()).find("TOML syntax error"), std::string::npos);
     const std::string nul("[case]\nname = \"a\0b\"\n", 20);
     error_of([&] { parse_case(nul, "nul.toml"); });
+}
+
+TEST(CaseReaderRobustness, NonAsciiOutsideStringsIsASyntaxErrorNotUndefinedBehaviour) {
+    // toml++ 3.3.0 reaches TOML_UNREACHABLE when it asks whether such a character is whitespace
+    // (found by scripts/fuzz-case-reader); the reader refuses the text before toml++ sees it.
+    const std::string base = minimal_case;
+    const std::vector<std::pair<std::string, int>> bad_texts{
+        {"[[fluid\xC3\xA9]]\n", 15},
+        {"x\xD2\x8D = 1\n", 15},
+        {"x = 1\xC2\xA7\n", 15},
+        {"\xEF\xAC\xA6 = 1\n", 15},
+        {"s = \"\"\"\\\xC2\xA7\"\"\"\n", 15},
+        {"s = \"\"\"\\\n  \xC2\xA7\"\"\"\n", 16}};
+    for (const auto& [bad, line] : bad_texts) {
+        SCOPED_TRACE(bad);
+        const CaseError e = error_of([&] { parse_case(base + bad, "u.toml"); });
+        EXPECT_NE(
+            std::string(e.what()).find("u.toml:" + std::to_string(line) + ": TOML syntax error:"),
+            std::string::npos)
+            << e.what();
+    }
+    const CaseError e = error_of([&] { parse_case(base + "naïve = 1\n", "u.toml"); });
+    EXPECT_EQ(std::string(e.what()),
+              "u.toml:15: TOML syntax error: the character U+00EF '\xC3\xAF' outside a string or "
+              "comment (TOML allows characters beyond ASCII only in quotes and after #)");
+    // Beyond ASCII in strings, quoted keys and comments is fine, as is a byte-order mark.
+    const CaseSpec s =
+        parse_case("\xEF\xBB\xBF# \xCF\x81 in kg/m\xC2\xB3\n" + base +
+                       "[output]\ndirectory = '\xC2\xA7 \xEF\xAC\xA6'\n",
+                   "u.toml", {"case.description=caf\xC3\xA9 \xC2\xA7", "case.name=\"\xC2\xA7\""});
+    EXPECT_EQ(s.description, "caf\xC3\xA9 \xC2\xA7");
+    EXPECT_EQ(s.name, "\xC2\xA7");
+    EXPECT_EQ(s.output.directory, "\xC2\xA7 \xEF\xAC\xA6");
+    const CaseSpec m =
+        parse_case(base + "[output]\ndirectory = \"\"\"\\\n  a\xC2\xA7\\\"\"\"\"\"\n", "u.toml");
+    EXPECT_EQ(m.output.directory, "a\xC2\xA7\"\"");
 }
 
 TEST(CaseReaderRobustness, DeeplyNestedArrays) {

@@ -218,15 +218,61 @@ void for_each_lattice_point(const std::array<Lattice1D, Dim>& lat, const Box<Dim
     }
 }
 
-/// Number of lattice points of the index box covering bbox (for the sanity guard).
+/// Number of lattice points of the index box covering bbox (for the sanity guard), in floating
+/// point: a huge or far-away box must be refused, not overflow the integer indices.
 template <int Dim>
 double lattice_box_count(const std::array<Lattice1D, Dim>& lat, const Box<Dim>& bbox) {
     double n = 1.0;
     for (int k = 0; k < Dim; ++k) {
         const auto& l = lat[static_cast<std::size_t>(k)];
-        n *= static_cast<double>(l.last(bbox.hi[k]) - l.first(bbox.lo[k]) + 1);
+        const double lo = (bbox.lo[k] - l.origin) / l.dx, hi = (bbox.hi[k] - l.origin) / l.dx;
+        n *= (hi - lo) + 2.0;
+        // Indices beyond 2^53 would also lose the exactness of the lattice positions.
+        if (!(std::abs(lo) < 0x1.0p53 && std::abs(hi) < 0x1.0p53))
+            return std::numeric_limits<double>::infinity();
     }
     return n;
+}
+
+/// As for_each_lattice_point, over the points that can lie in reg: a polygon is scanned row by
+/// row between its leftmost and rightmost edge crossing, so that a thin slanted polygon costs
+/// its own points, not those of its bounding box.
+template <int Dim, class F>
+void for_each_candidate_point(const std::array<Lattice1D, Dim>& lat, const Region<Dim>& reg,
+                              const Vec<Dim>& delta, F&& f) {
+    if constexpr (Dim == 2) {
+        if (reg.polygon) {
+            const auto& ly = lat[1];
+            const auto& lx = lat[0];
+            const auto& v = reg.vertices;
+            for (std::int64_t j = ly.first(reg.bbox.lo[1]); j <= ly.last(reg.bbox.hi[1]); ++j) {
+                const Real y = ly.at(j), yp = y + delta[1];
+                Real xmin = std::numeric_limits<Real>::infinity(), xmax = -xmin;
+                for (std::size_t e = 0; e < v.size(); ++e) {
+                    const Vec2d& a = v[e];
+                    const Vec2d& b = v[(e + 1) % v.size()];
+                    if ((a[1] <= yp) == (b[1] <= yp))
+                        continue;
+                    const Real x = a[0] + (yp - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+                    xmin = std::min(xmin, x);
+                    xmax = std::max(xmax, x);
+                }
+                if (!(xmin <= xmax))
+                    continue;
+                // One spacing of slack each side: the exact test is contains() in f's caller.
+                const std::int64_t i0 = std::max(lx.first(reg.bbox.lo[0]), lx.first(xmin - lx.dx));
+                const std::int64_t i1 = std::min(lx.last(reg.bbox.hi[0]), lx.last(xmax + lx.dx));
+                Vec<Dim> x;
+                x[1] = y;
+                for (std::int64_t i = i0; i <= i1; ++i) {
+                    x[0] = lx.at(i);
+                    f(x);
+                }
+            }
+            return;
+        }
+    }
+    for_each_lattice_point<Dim>(lat, reg.bbox, f);
 }
 
 // ---- tank ----
@@ -376,6 +422,45 @@ Setup<Dim> prepare(const CaseSpec& spec) {
         s.lattice[static_cast<std::size_t>(k)] = Lattice1D{s.origin[k], dx};
 
     const Real Ldx = s.layers * dx;
+    const Real ratio = s.support_radius / dx;
+    s.estimate.neighbours = Dim == 2 ? std::numbers::pi * ratio * ratio
+                                     : 4.0 / 3.0 * std::numbers::pi * ratio * ratio * ratio;
+    s.estimate.bytes_per_particle = 400.0 + 40.0 * s.estimate.neighbours;
+    const double limit = spec.max_memory_gib * 1024.0 * 1024.0 * 1024.0;
+    auto refuse_size = [&](double count, double lattice_points) {
+        if (count * s.estimate.bytes_per_particle > limit)
+            fail_key(
+                spec, "particles.spacing", num(dx),
+                fmt::format("the case needs an estimated {:.3g} GiB ({:.4g} particles at {:.0f} "
+                            "bytes each), more than max_memory_gib = {}; increase the spacing "
+                            "or max_memory_gib",
+                            count * s.estimate.bytes_per_particle / (1024.0 * 1024.0 * 1024.0),
+                            count, s.estimate.bytes_per_particle, num(spec.max_memory_gib)));
+        if (!(count <= 2.0e9 && lattice_points <= 4.0e9))
+            fail_key(spec, "particles.spacing", num(dx),
+                     fmt::format("the case needs about {:.4g} particles (a region's bounding box "
+                                 "holds {:.4g} lattice points), more than the 2^31 supported",
+                                 count, lattice_points));
+    };
+
+    // The tank's wall particles are counted before their coordinates are listed: a tank of
+    // 1e7 spacings (or 1e30 m) must be refused, not allocated (or overflow the indices).
+    if (s.tank.present && s.tank.any_wall()) {
+        double all = 1.0, inner = 1.0, longest = 0.0;
+        for (int k = 0; k < Dim; ++k) {
+            const auto ku = static_cast<std::size_t>(k);
+            const bool periodic = s.domain.periodic[ku];
+            const Real a = periodic ? s.domain.box.lo[k] : s.tank.box.lo[k];
+            const Real b = periodic ? s.domain.box.hi[k] : s.tank.box.hi[k];
+            const double n = (b - a) / dx + 1.0;
+            const double walls = (s.tank.wall_lo[ku] ? 1.0 : 0.0) * s.layers +
+                                 (s.tank.wall_hi[ku] ? 1.0 : 0.0) * s.layers;
+            all *= n + walls;
+            inner *= n;
+            longest = std::max(longest, n + walls);
+        }
+        refuse_size(all - inner, std::max(longest, lattice_box_count<Dim>(s.lattice, s.tank.box)));
+    }
 
     // Tank wall coordinates per direction and the wall slabs.
     if (s.tank.present && s.tank.any_wall()) {
@@ -470,25 +555,9 @@ Setup<Dim> prepare(const CaseSpec& spec) {
         }
         count += all - inner;
     }
-    const Real ratio = s.support_radius / dx;
     s.estimate.particles = count;
-    s.estimate.neighbours = Dim == 2 ? std::numbers::pi * ratio * ratio
-                                     : 4.0 / 3.0 * std::numbers::pi * ratio * ratio * ratio;
-    s.estimate.bytes_per_particle = 400.0 + 40.0 * s.estimate.neighbours;
     s.estimate.bytes = count * s.estimate.bytes_per_particle;
-    const double limit = spec.max_memory_gib * 1024.0 * 1024.0 * 1024.0;
-    if (s.estimate.bytes > limit)
-        fail_key(spec, "particles.spacing", num(dx),
-                 fmt::format("the case needs an estimated {:.3g} GiB ({:.4g} particles at {:.0f} "
-                             "bytes each), more than max_memory_gib = {}; increase the spacing "
-                             "or max_memory_gib",
-                             s.estimate.bytes / (1024.0 * 1024.0 * 1024.0), count,
-                             s.estimate.bytes_per_particle, num(spec.max_memory_gib)));
-    if (count > 2.0e9 || lattice_guard > 4.0e9)
-        fail_key(spec, "particles.spacing", num(dx),
-                 fmt::format("the case needs about {:.4g} particles (a region's bounding box "
-                             "holds {:.4g} lattice points), more than the 2^31 supported",
-                             count, lattice_guard));
+    refuse_size(count, lattice_guard);
     return s;
 }
 
@@ -537,7 +606,7 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
         for (std::size_t r = 0; r < regions.size(); ++r) {
             const Region<Dim>& reg = regions[r];
             Index in_region = 0;
-            for_each_lattice_point<Dim>(s.lattice, reg.bbox, [&](const Vec<Dim>& x) {
+            for_each_candidate_point<Dim>(s.lattice, reg, s.delta, [&](const Vec<Dim>& x) {
                 const Vec<Dim> xp = x + s.delta;
                 if (!reg.contains(xp))
                     return;
@@ -652,7 +721,7 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
     for (std::size_t o = 0; o < s.obstacles.size(); ++o) {
         const Region<Dim>& reg = s.obstacles[o];
         Index in_region = 0;
-        for_each_lattice_point<Dim>(s.lattice, reg.bbox, [&](const Vec<Dim>& x) {
+        for_each_candidate_point<Dim>(s.lattice, reg, s.delta, [&](const Vec<Dim>& x) {
             const Vec<Dim> xp = x + s.delta;
             if (!reg.contains(xp))
                 return;

@@ -261,6 +261,77 @@ TEST(SceneBuilder, TrianglePolygonRegion) {
     }
 }
 
+TEST(SceneBuilder, ConcavePolygonHasExactlyTheLatticePointsOfABruteForceScan) {
+    // The builder scans a polygon row by row between its outermost edge crossings; a crossing
+    // number test of every lattice point of the bounding box, at the same tie-break offset
+    // (docs/geometry.md), must find the same points, in the same order.
+    CaseSpec spec = dam_break();
+    spec.walls.tank.reset();
+    spec.spacing = 0.05;
+    const std::vector<std::array<double, 2>> v{{0.0, 0.0},  {2.0, 0.0}, {2.0, 1.5}, {1.5, 1.5},
+                                               {1.52, 0.4}, {0.5, 0.4}, {0.8, 1.5}, {0.1, 1.7}};
+    spec.fluids[0].regions = {polygon_region(v, "fluid[0].region[0]")};
+    const Scene<2> sc = build_scene<2>(spec);
+    const double dx = spec.spacing;
+    const Vec2d delta(1e-7 * dx, 1e-7 * dx * 0.6180339887498949);
+    auto inside = [&](const Vec2d& p) {
+        bool in = false;
+        for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+            if ((v[i][1] > p.y()) != (v[j][1] > p.y()) &&
+                p.x() < (v[j][0] - v[i][0]) * (p.y() - v[i][1]) / (v[j][1] - v[i][1]) + v[i][0])
+                in = !in;
+        return in;
+    };
+    std::vector<Vec2d> expected;
+    for (int j = -2; j < 40; ++j)
+        for (int i = -2; i < 45; ++i) {
+            const Vec2d x((i + 0.5) * dx, (j + 0.5) * dx);
+            if (inside(x + delta))
+                expected.push_back(x);
+        }
+    ASSERT_EQ(sc.fluid_counts[0], static_cast<Index>(expected.size()));
+    for (std::size_t k = 0; k < expected.size(); ++k)
+        EXPECT_LT((sc.particles.position[k] - expected[k]).norm(), 1e-12 * dx) << k;
+}
+
+TEST(SceneBuilder, ThinSlantedPolygonCostsItsOwnPoints) {
+    // A strip 0.03 m wide along the diagonal of a 300 m square: about 1.3e5 points in a bounding
+    // box of 9e8 lattice points, which a scan of the box takes minutes over.
+    CaseSpec spec = dam_break();
+    spec.walls.tank.reset();
+    spec.spacing = 0.01;
+    spec.fluids[0].regions = {polygon_region(
+        {{0.0, 0.0}, {0.03, 0.0}, {300.0, 299.97}, {300.0, 300.0}, {299.97, 300.0}, {0.0, 0.03}},
+        "fluid[0].region[0]")};
+    const Scene<2> sc = build_scene<2>(spec);
+    const double area = 300.0 * 300.0 - 299.97 * 299.97; // the square less two triangles
+    EXPECT_NEAR(sc.fluid_counts[0], area / 1e-4, 0.01 * area / 1e-4);
+}
+
+TEST(SceneBuilderErrors, HugeTankIsRefusedBeforeItsWallsAreListed) {
+    CaseSpec spec = dam_break();
+    spec.walls.tank = box_region({0, 0, 0}, {1e7, 3, 0}, "walls.tank", 20);
+    const CaseError e = expect_case_error([&] { build_scene<2>(spec); });
+    EXPECT_NE(std::string(e.what()).find("particles.spacing = 0.1: the case needs an estimated"),
+              std::string::npos)
+        << e.what();
+    for (double far : {1e30, 1e300}) {
+        spec.walls.tank = box_region({0, 0, 0}, {far, 3, 0}, "walls.tank", 20);
+        const CaseError f = expect_case_error([&] { build_scene<2>(spec); });
+        EXPECT_NE(std::string(f.what()).find("particles.spacing"), std::string::npos) << f.what();
+    }
+    spec = dam_break();
+    spec.walls.layers = 2000000000;
+    const CaseError g = expect_case_error([&] { build_scene<2>(spec); });
+    EXPECT_NE(std::string(g.what()).find("particles.spacing"), std::string::npos) << g.what();
+    spec = dam_break();
+    spec.fluids[0].regions = {box_region({0, 0, 0}, {1, 1e30, 0}, "fluid[0].region[0]", 10)};
+    spec.walls.tank = box_region({0, 0, 0}, {4, 3, 0}, "walls.tank", 20);
+    expect_case_error([&] { build_scene<2>(spec); });
+    spec.fluids[0].regions = {polygon_region({{0, 0}, {1, 0}, {0.5, 1e300}}, "fluid[0].region[0]")};
+    expect_case_error([&] { build_scene<2>(spec); });
+}
+
 TEST(SceneBuilder, PolygonBoundaryThroughLatticePointsIsNotAmbiguous) {
     // The diagonal x + y = 1 passes through lattice points; the two triangles of the unit
     // square must share them out without overlap or gap.

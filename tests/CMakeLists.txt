@@ -23,6 +23,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cases/CMakeLists.txt)
   add_subdirectory(cases)
 endif()
 
+# The fast subset of the stress matrix (label "stress"), see docs/robustness.md.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stress/CMakeLists.txt)
+  add_subdirectory(stress)
+endif()
+
 # The installed package works for a consumer: install into the build tree, then configure and
 # build tests/consumer against it with find_package(mlsph).
 add_test(NAME install_consumer

@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Checks of a stress run (tests/stress/CMakeLists.txt, docs/robustness.md).
+
+    check_stress_run.py OUTDIR BASENAME --fluids A B --end T [--max-volume-drift 0.01]
+
+Fails (exit 1) unless: the run ended normally at its end time; no particle was lost and no fluid
+particle came closer to a wall than the solver's margin (no penetration); each fluid's mass is
+constant to round-off; no value in the time series is NaN; and each fluid's volume stayed within
+--max-volume-drift of its start at every row. The default 1 % is the weakly compressible design
+criterion: every stress case has c0 >= 10 U_max, so density (and, with constant masses, volume)
+varies by about Ma^2 = 1 %. Particles thrown over a wall are allowed. The energy rise is printed,
+not checked: the two-fluid rows at coarse resolution gain energy (docs/robustness.md), which
+the stress matrix reports.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("outdir")
+    ap.add_argument("basename")
+    ap.add_argument("--fluids", nargs="+", required=True)
+    ap.add_argument("--end", type=float, required=True)
+    ap.add_argument("--max-volume-drift", type=float, default=0.01)
+    a = ap.parse_args()
+    problems = []
+    s = json.load(open(os.path.join(a.outdir, a.basename + "_summary.json")))
+    if s["exit_code"] != 0:
+        problems.append(f"exit code {s['exit_code']}: {s['error']}")
+    if abs(s["simulated_time"] - a.end) > 1e-9 * a.end:
+        problems.append(f"stopped at t = {s['simulated_time']} instead of {a.end}")
+    if s["particles_lost"] != 0:
+        problems.append(f"{s['particles_lost']} particles lost")
+    if s["min_wall_distance_dx"] < s["wall_margin_dx"] * (1 - 1e-9):
+        problems.append(f"a fluid particle came within {s['min_wall_distance_dx']} dx of a wall "
+                        f"(margin {s['wall_margin_dx']} dx)")
+    for name, dm in zip(s["fluids"], s["mass_change"]):
+        if abs(dm) > 1e-12:
+            problems.append(f"mass of fluid {name} changed by {dm}")
+    rows = list(csv.DictReader(open(os.path.join(a.outdir, a.basename + "_globals.csv"))))
+    if len(rows) < 3:
+        problems.append(f"only {len(rows)} rows in the time series")
+    for r in rows:
+        for k, v in r.items():
+            if not math.isfinite(float(v)):
+                problems.append(f"non-finite {k} at t = {r['time']}")
+    for fl in a.fluids:
+        v = [float(r["volume_" + fl]) for r in rows]
+        worst = max(abs(x / v[0] - 1.0) for x in v)
+        print(f"{a.basename}: volume of {fl} within {worst:.3%} of its start "
+              f"(limit {a.max_volume_drift:.1%})")
+        if not worst <= a.max_volume_drift:
+            problems.append(f"volume of {fl} drifted by {worst:.3%}")
+    rise = (s["energy_max"] - s["energy_start"]) / s["energy_scale"]
+    print(f"{a.basename}: {s['steps']} steps to t = {s['simulated_time']}, closest wall approach "
+          f"{s['min_wall_distance_dx']:.3f} dx, lost {s['particles_lost']}, escaped "
+          f"{s['particles_escaped']}, energy rise {rise:.3%} of the potential energy (not checked)")
+    for p in problems:
+        print("FAIL:", p)
+    sys.exit(1 if problems else 0)
+
+
+if __name__ == "__main__":
+    main()

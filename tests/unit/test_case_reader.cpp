@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace mlsph;
@@ -96,6 +97,8 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(s.mls_weighting, MlsWeighting::VolumeWeighted);
     EXPECT_EQ(s.mls_derivative, MlsDerivative::Diffuse);
     EXPECT_DOUBLE_EQ(s.mls_max_condition, 1e8);
+    EXPECT_DOUBLE_EQ(s.jitter, 0.1);
+    EXPECT_EQ(s.jitter_seed, 3);
     EXPECT_EQ(s.gravity, (V3{0.5, -9.81, 0}));
 
     ASSERT_EQ(s.fluids.size(), 2u);
@@ -110,19 +113,19 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(w.initial_velocity, (V3{0.1, 0, 0}));
     EXPECT_FALSE(w.hydrostatic_init);
     EXPECT_EQ(w.where.file, f);
-    EXPECT_EQ(w.where.line, 19);
+    EXPECT_EQ(w.where.line, 21);
     EXPECT_EQ(w.where.key, "fluid[0]");
     ASSERT_EQ(w.regions.size(), 2u);
     EXPECT_EQ(w.regions[0].shape, RegionSpec::Shape::Box);
     EXPECT_EQ(w.regions[0].box_min, (V3{0, 0, 0}));
     EXPECT_EQ(w.regions[0].box_max, (V3{0.5, 1.0, 0}));
     EXPECT_EQ(w.regions[0].where.file, f);
-    EXPECT_EQ(w.regions[0].where.line, 30);
+    EXPECT_EQ(w.regions[0].where.line, 32);
     EXPECT_EQ(w.regions[0].where.key, "fluid[0].region[0].box");
     EXPECT_EQ(w.regions[1].shape, RegionSpec::Shape::Polygon);
     using P = std::array<double, 2>;
     EXPECT_EQ(w.regions[1].polygon, (std::vector<P>{{0.5, 0.0}, {0.8, 0.0}, {0.5, 0.3}}));
-    EXPECT_EQ(w.regions[1].where.line, 33);
+    EXPECT_EQ(w.regions[1].where.line, 35);
     EXPECT_EQ(w.regions[1].where.key, "fluid[0].region[1].polygon");
 
     const FluidSpec& o = s.fluids[1];
@@ -134,7 +137,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_DOUBLE_EQ(o.eos.sound_speed, 20.0); // sqrt(1 * 3.6e5 / 900)
     EXPECT_DOUBLE_EQ(o.eos.background_pressure, 0);
     EXPECT_TRUE(o.hydrostatic_init);
-    EXPECT_EQ(o.where.line, 35);
+    EXPECT_EQ(o.where.line, 37);
     EXPECT_EQ(o.where.key, "fluid[1]");
     ASSERT_EQ(o.regions.size(), 1u);
     EXPECT_EQ(o.regions[0].box_min, (V3{1.2, 0, 0}));
@@ -145,7 +148,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(s.walls.tank->box_min, (V3{0, 0, 0}));
     EXPECT_EQ(s.walls.tank->box_max, (V3{1.6, 1.2, 0}));
     EXPECT_EQ(s.walls.tank->where.key, "walls.tank");
-    EXPECT_EQ(s.walls.tank->where.line, 46);
+    EXPECT_EQ(s.walls.tank->where.line, 48);
     EXPECT_EQ(s.walls.tank_sides, (std::vector<std::string>{"left", "right", "bottom", "top"}));
     EXPECT_EQ(s.walls.layers, 4);
     EXPECT_EQ(s.walls.condition, WallCondition::NoSlip);
@@ -157,7 +160,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_EQ(s.walls.obstacles[1].shape, RegionSpec::Shape::Polygon);
     EXPECT_EQ(s.walls.obstacles[1].polygon.size(), 4u);
     EXPECT_EQ(s.walls.obstacles[1].where.key, "walls.obstacle[1].polygon");
-    EXPECT_EQ(s.walls.obstacles[1].where.line, 56);
+    EXPECT_EQ(s.walls.obstacles[1].where.line, 58);
 
     ASSERT_TRUE(s.domain.box.has_value());
     EXPECT_EQ(s.domain.box->box_min, (V3{-0.1, -0.1, 0}));
@@ -210,6 +213,8 @@ TEST(CaseReader, DefaultsApply) {
     EXPECT_EQ(s.mls_weighting, MlsWeighting::Classical);
     EXPECT_EQ(s.mls_derivative, MlsDerivative::Full);
     EXPECT_DOUBLE_EQ(s.mls_max_condition, 1e6);
+    EXPECT_EQ(s.jitter, 0.0);
+    EXPECT_EQ(s.jitter_seed, 0);
     EXPECT_EQ(s.gravity, (V3{0, -9.81, 0}));
     ASSERT_EQ(s.fluids.size(), 1u);
     EXPECT_DOUBLE_EQ(s.fluids[0].viscosity, 0.0);
@@ -377,6 +382,42 @@ TEST(CaseReaderRobustness, BinaryGarbage) {
     EXPECT_NE(std::string(e.what()).find("TOML syntax error"), std::string::npos);
     const std::string nul("[case]\nname = \"a\0b\"\n", 20);
     error_of([&] { parse_case(nul, "nul.toml"); });
+}
+
+TEST(CaseReaderRobustness, NonAsciiOutsideStringsIsASyntaxErrorNotUndefinedBehaviour) {
+    // toml++ 3.3.0 reaches TOML_UNREACHABLE when it asks whether such a character is whitespace
+    // (found by scripts/fuzz-case-reader); the reader refuses the text before toml++ sees it.
+    const std::string base = minimal_case;
+    const std::vector<std::pair<std::string, int>> bad_texts{
+        {"[[fluid\xC3\xA9]]\n", 15},
+        {"x\xD2\x8D = 1\n", 15},
+        {"x = 1\xC2\xA7\n", 15},
+        {"\xEF\xAC\xA6 = 1\n", 15},
+        {"s = \"\"\"\\\xC2\xA7\"\"\"\n", 15},
+        {"s = \"\"\"\\\n  \xC2\xA7\"\"\"\n", 16}};
+    for (const auto& [bad, line] : bad_texts) {
+        SCOPED_TRACE(bad);
+        const CaseError e = error_of([&] { parse_case(base + bad, "u.toml"); });
+        EXPECT_NE(
+            std::string(e.what()).find("u.toml:" + std::to_string(line) + ": TOML syntax error:"),
+            std::string::npos)
+            << e.what();
+    }
+    const CaseError e = error_of([&] { parse_case(base + "naïve = 1\n", "u.toml"); });
+    EXPECT_EQ(std::string(e.what()),
+              "u.toml:15: TOML syntax error: the character U+00EF '\xC3\xAF' outside a string or "
+              "comment (TOML allows characters beyond ASCII only in quotes and after #)");
+    // Beyond ASCII in strings, quoted keys and comments is fine, as is a byte-order mark.
+    const CaseSpec s =
+        parse_case("\xEF\xBB\xBF# \xCF\x81 in kg/m\xC2\xB3\n" + base +
+                       "[output]\ndirectory = '\xC2\xA7 \xEF\xAC\xA6'\n",
+                   "u.toml", {"case.description=caf\xC3\xA9 \xC2\xA7", "case.name=\"\xC2\xA7\""});
+    EXPECT_EQ(s.description, "caf\xC3\xA9 \xC2\xA7");
+    EXPECT_EQ(s.name, "\xC2\xA7");
+    EXPECT_EQ(s.output.directory, "\xC2\xA7 \xEF\xAC\xA6");
+    const CaseSpec m =
+        parse_case(base + "[output]\ndirectory = \"\"\"\\\n  a\xC2\xA7\\\"\"\"\"\"\n", "u.toml");
+    EXPECT_EQ(m.output.directory, "a\xC2\xA7\"\"");
 }
 
 TEST(CaseReaderRobustness, DeeplyNestedArrays) {

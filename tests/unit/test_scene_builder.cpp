@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <string>
@@ -259,6 +261,77 @@ TEST(SceneBuilder, TrianglePolygonRegion) {
     }
 }
 
+TEST(SceneBuilder, ConcavePolygonHasExactlyTheLatticePointsOfABruteForceScan) {
+    // The builder scans a polygon row by row between its outermost edge crossings; a crossing
+    // number test of every lattice point of the bounding box, at the same tie-break offset
+    // (docs/geometry.md), must find the same points, in the same order.
+    CaseSpec spec = dam_break();
+    spec.walls.tank.reset();
+    spec.spacing = 0.05;
+    const std::vector<std::array<double, 2>> v{{0.0, 0.0},  {2.0, 0.0}, {2.0, 1.5}, {1.5, 1.5},
+                                               {1.52, 0.4}, {0.5, 0.4}, {0.8, 1.5}, {0.1, 1.7}};
+    spec.fluids[0].regions = {polygon_region(v, "fluid[0].region[0]")};
+    const Scene<2> sc = build_scene<2>(spec);
+    const double dx = spec.spacing;
+    const Vec2d delta(1e-7 * dx, 1e-7 * dx * 0.6180339887498949);
+    auto inside = [&](const Vec2d& p) {
+        bool in = false;
+        for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+            if ((v[i][1] > p.y()) != (v[j][1] > p.y()) &&
+                p.x() < (v[j][0] - v[i][0]) * (p.y() - v[i][1]) / (v[j][1] - v[i][1]) + v[i][0])
+                in = !in;
+        return in;
+    };
+    std::vector<Vec2d> expected;
+    for (int j = -2; j < 40; ++j)
+        for (int i = -2; i < 45; ++i) {
+            const Vec2d x((i + 0.5) * dx, (j + 0.5) * dx);
+            if (inside(x + delta))
+                expected.push_back(x);
+        }
+    ASSERT_EQ(sc.fluid_counts[0], static_cast<Index>(expected.size()));
+    for (std::size_t k = 0; k < expected.size(); ++k)
+        EXPECT_LT((sc.particles.position[k] - expected[k]).norm(), 1e-12 * dx) << k;
+}
+
+TEST(SceneBuilder, ThinSlantedPolygonCostsItsOwnPoints) {
+    // A strip 0.03 m wide along the diagonal of a 300 m square: about 1.3e5 points in a bounding
+    // box of 9e8 lattice points, which a scan of the box takes minutes over.
+    CaseSpec spec = dam_break();
+    spec.walls.tank.reset();
+    spec.spacing = 0.01;
+    spec.fluids[0].regions = {polygon_region(
+        {{0.0, 0.0}, {0.03, 0.0}, {300.0, 299.97}, {300.0, 300.0}, {299.97, 300.0}, {0.0, 0.03}},
+        "fluid[0].region[0]")};
+    const Scene<2> sc = build_scene<2>(spec);
+    const double area = 300.0 * 300.0 - 299.97 * 299.97; // the square less two triangles
+    EXPECT_NEAR(sc.fluid_counts[0], area / 1e-4, 0.01 * area / 1e-4);
+}
+
+TEST(SceneBuilderErrors, HugeTankIsRefusedBeforeItsWallsAreListed) {
+    CaseSpec spec = dam_break();
+    spec.walls.tank = box_region({0, 0, 0}, {1e7, 3, 0}, "walls.tank", 20);
+    const CaseError e = expect_case_error([&] { build_scene<2>(spec); });
+    EXPECT_NE(std::string(e.what()).find("particles.spacing = 0.1: the case needs an estimated"),
+              std::string::npos)
+        << e.what();
+    for (double far : {1e30, 1e300}) {
+        spec.walls.tank = box_region({0, 0, 0}, {far, 3, 0}, "walls.tank", 20);
+        const CaseError f = expect_case_error([&] { build_scene<2>(spec); });
+        EXPECT_NE(std::string(f.what()).find("particles.spacing"), std::string::npos) << f.what();
+    }
+    spec = dam_break();
+    spec.walls.layers = 2000000000;
+    const CaseError g = expect_case_error([&] { build_scene<2>(spec); });
+    EXPECT_NE(std::string(g.what()).find("particles.spacing"), std::string::npos) << g.what();
+    spec = dam_break();
+    spec.fluids[0].regions = {box_region({0, 0, 0}, {1, 1e30, 0}, "fluid[0].region[0]", 10)};
+    spec.walls.tank = box_region({0, 0, 0}, {4, 3, 0}, "walls.tank", 20);
+    expect_case_error([&] { build_scene<2>(spec); });
+    spec.fluids[0].regions = {polygon_region({{0, 0}, {1, 0}, {0.5, 1e300}}, "fluid[0].region[0]")};
+    expect_case_error([&] { build_scene<2>(spec); });
+}
+
 TEST(SceneBuilder, PolygonBoundaryThroughLatticePointsIsNotAmbiguous) {
     // The diagonal x + y = 1 passes through lattice points; the two triangles of the unit
     // square must share them out without overlap or gap.
@@ -293,6 +366,70 @@ TEST(SceneBuilder, ObstacleIsFilledWithWallParticles) {
     EXPECT_EQ(sc.walls.size(), 5u);
     EXPECT_NEAR(sc.walls.signed_distance(Vec2d(2.2, 0.6)), 0.1, 1e-12);
     EXPECT_NEAR(sc.walls.signed_distance(Vec2d(3.0, 1.0)), std::sqrt(0.5), 1e-12);
+}
+
+TEST(SceneBuilder, JitterMovesFluidParticlesWithinTheBallReproducibly) {
+    CaseSpec spec = dam_break();
+    const Scene<2> lattice = build_scene<2>(spec);
+    spec.jitter = 0.3;
+    spec.jitter_seed = 7;
+    const Scene<2> a = build_scene<2>(spec);
+    const Scene<2> b = build_scene<2>(spec);
+    spec.jitter_seed = 8;
+    const Scene<2> c = build_scene<2>(spec);
+    ASSERT_EQ(a.particles.size(), lattice.particles.size());
+    ASSERT_EQ(a.wall_count, lattice.wall_count);
+    const Index nf = a.fluid_count();
+    ASSERT_EQ(nf, 200);
+    const double dx = spec.spacing;
+    double max_shift = 0.0;
+    Vec2d mean = Vec2d::Zero();
+    Index differ_by_seed = 0;
+    for (Index i = 0; i < a.particles.size(); ++i) {
+        const auto iu = static_cast<std::size_t>(i);
+        const Vec2d d = a.particles.position[iu] - lattice.particles.position[iu];
+        EXPECT_EQ(a.particles.position[iu], b.particles.position[iu])
+            << "same seed, particle " << i;
+        if (i >= nf) {
+            EXPECT_EQ(d.norm(), 0.0) << "wall particle " << i << " moved";
+            continue;
+        }
+        EXPECT_LE(d.norm(), 0.3 * dx * (1 + 1e-12)) << "particle " << i;
+        max_shift = std::max(max_shift, d.norm());
+        mean += d / static_cast<double>(nf);
+        differ_by_seed += a.particles.position[iu] != c.particles.position[iu];
+        EXPECT_GT(a.walls.signed_distance(a.particles.position[iu]), (0.5 - 0.3) * dx * (1 - 1e-9));
+    }
+    // Uniform in the ball: P(|d| < 0.2 dx) = (0.2 / 0.3)^2 per particle, so all 200 below that
+    // has probability 1e-70; the mean of 200 offsets has a standard deviation of
+    // 0.3 dx / (2 sqrt(200)) = 0.011 dx per component (5 sigma below).
+    EXPECT_GT(max_shift, 0.2 * dx);
+    EXPECT_LT(mean.norm(), 0.055 * dx);
+    EXPECT_EQ(differ_by_seed, nf);
+    // Neighbours on the lattice are dx apart and each moves at most 0.3 dx.
+    double closest = std::numeric_limits<double>::infinity();
+    for (Index i = 0; i < nf; ++i)
+        for (Index j = i + 1; j < nf; ++j)
+            closest = std::min(closest, (a.particles.position[static_cast<std::size_t>(i)] -
+                                         a.particles.position[static_cast<std::size_t>(j)])
+                                            .norm());
+    EXPECT_GE(closest, (1.0 - 2 * 0.3) * dx * (1 - 1e-12));
+    EXPECT_LT(closest, 0.9 * dx);
+}
+
+TEST(SceneBuilder, JitterWrapsAPeriodicDirection) {
+    CaseSpec spec = dam_break();
+    spec.walls.tank = box_region({0, 0, 0}, {1, 3, 0}, "walls.tank", 20);
+    RegionSpec box = box_region({0, 0, 0}, {1, 3, 0}, "domain");
+    spec.domain.box = box;
+    spec.domain.periodic = {true, false, false};
+    spec.jitter = 0.45;
+    const Scene<2> sc = build_scene<2>(spec);
+    for (Index i = 0; i < sc.fluid_count(); ++i) {
+        const double x = sc.particles.position[static_cast<std::size_t>(i)][0];
+        EXPECT_GE(x, 0.0);
+        EXPECT_LT(x, 1.0);
+    }
 }
 
 TEST(SceneBuilder, Box3DInA3DTank) {

@@ -132,9 +132,9 @@ public:
             N_out[k] = w;
             for (int d = 0; d < Dim; ++d)
                 dN_out[k][d] = wdw[1 + d];
-            if (w == 0.0) // a pair in the skin, beyond the support: contributes nothing
-                continue;
-            ++nodes;
+            // A pair in the skin (beyond the support) has w = grad w = 0 and adds exact zeros:
+            // no branch, which the skin pairs, scattered through the row, would mispredict.
+            nodes += w != 0.0 ? 1 : 0;
             // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
             const VecD pv = r * (-inv_h); // one packed product: no scalar stores to reload
             Real u[nsym];

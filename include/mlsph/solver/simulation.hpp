@@ -568,6 +568,7 @@ private:
                 if (!(r2 > 0.0)) // coincident particles: no direction
                     continue;
                 const VecD gw = dwr * r; // grad_i W_ij
+                const Real inv_r2 = 1.0 / (r2 + eta2); // shared by both terms: one division
                 const bool wall = ps_.kind[j] != ParticleKind::Fluid;
                 if (alpha_av > 0.0) {
                     // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
@@ -578,7 +579,7 @@ private:
                     const Real rho_j = wall ? rho_i : ps_.density[j];
                     const Real c_j =
                         wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
-                    const Real mu_ij = h * vr / (r2 + eta2);
+                    const Real mu_ij = h * vr * inv_r2;
                     const Real pi_ij = -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
                                        (0.5 * (rho_i + rho_j));
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
@@ -605,7 +606,7 @@ private:
                     }
                     const Real drh = rho0_h * g_.dot(-r) / c2; // rho_H,j - rho_H,i
                     const Real psi = 2.0 * ((rho_j - rho_i) - drh);
-                    diff += psi * ps_.volume[j] * (-r).dot(gw) / (r2 + eta2);
+                    diff += psi * ps_.volume[j] * (-r).dot(gw) * inv_r2;
                 }
             }
             acc_[i] = f / ps_.mass[i] + g_;

@@ -2,15 +2,18 @@
 """Checks of a stress run (tests/stress/CMakeLists.txt, docs/robustness.md).
 
     check_stress_run.py OUTDIR BASENAME --fluids A B --end T [--max-volume-drift 0.01]
+                        [--max-energy-rise 0.01]
 
 Fails (exit 1) unless: the run ended normally at its end time; no particle was lost and no fluid
 particle came closer to a wall than the solver's margin (no penetration); each fluid's mass is
 constant to round-off; no value in the time series is NaN; and each fluid's volume stayed within
 --max-volume-drift of its start at every row. The default 1 % is the weakly compressible design
 criterion: every stress case has c0 >= 10 U_max, so density (and, with constant masses, volume)
-varies by about Ma^2 = 1 %. Particles thrown over a wall are allowed. The energy rise is printed,
-not checked: the two-fluid rows at coarse resolution gain energy (docs/robustness.md), which
-the stress matrix reports.
+varies by about Ma^2 = 1 %. Particles thrown over a wall are allowed. With --max-energy-rise R the
+total energy must also never exceed its start by more than R times the potential-energy scale
+(the energy of a closed system cannot rise; 1 % is the solver's acceptance criterion). Without it
+the rise is only printed: the two-fluid row at coarse resolution gains energy
+(docs/robustness.md), which the stress matrix reports.
 """
 import argparse
 import csv
@@ -27,6 +30,7 @@ def main():
     ap.add_argument("--fluids", nargs="+", required=True)
     ap.add_argument("--end", type=float, required=True)
     ap.add_argument("--max-volume-drift", type=float, default=0.01)
+    ap.add_argument("--max-energy-rise", type=float, default=None)
     a = ap.parse_args()
     problems = []
     s = json.load(open(os.path.join(a.outdir, a.basename + "_summary.json")))
@@ -57,9 +61,12 @@ def main():
         if not worst <= a.max_volume_drift:
             problems.append(f"volume of {fl} drifted by {worst:.3%}")
     rise = (s["energy_max"] - s["energy_start"]) / s["energy_scale"]
+    limit = ("not checked" if a.max_energy_rise is None else f"limit {a.max_energy_rise:.1%}")
     print(f"{a.basename}: {s['steps']} steps to t = {s['simulated_time']}, closest wall approach "
           f"{s['min_wall_distance_dx']:.3f} dx, lost {s['particles_lost']}, escaped "
-          f"{s['particles_escaped']}, energy rise {rise:.3%} of the potential energy (not checked)")
+          f"{s['particles_escaped']}, energy rise {rise:.3%} of the potential energy ({limit})")
+    if a.max_energy_rise is not None and not rise <= a.max_energy_rise:
+        problems.append(f"total energy rose {rise:.3%} of the potential energy above its start")
     for p in problems:
         print("FAIL:", p)
     sys.exit(1 if problems else 0)

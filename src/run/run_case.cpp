@@ -12,6 +12,7 @@
 #include "mlsph/io/output_frame.hpp"
 #include "mlsph/io/vtk_writer.hpp"
 #include "mlsph/kernels/kernels.hpp"
+#include "mlsph/solver/case_settings.hpp"
 #include "mlsph/solver/simulation.hpp"
 
 #include <fmt/format.h>
@@ -29,11 +30,7 @@
 
 namespace mlsph {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-SolverSettings make_settings(const CaseSpec& spec) {
+SolverSettings solver_settings(const CaseSpec& spec) {
     SolverSettings s;
     s.dx = spec.spacing;
     s.h = spec.h_over_dx * spec.spacing;
@@ -60,7 +57,7 @@ SolverSettings make_settings(const CaseSpec& spec) {
     return s;
 }
 
-std::vector<FluidMaterial> make_materials(const CaseSpec& spec) {
+std::vector<FluidMaterial> fluid_materials(const CaseSpec& spec) {
     std::vector<FluidMaterial> m;
     for (const auto& f : spec.fluids)
         m.push_back({f.name,
@@ -68,6 +65,10 @@ std::vector<FluidMaterial> make_materials(const CaseSpec& spec) {
                      f.viscosity});
     return m;
 }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
 
 std::string human_bytes(double b) {
     const char* unit[] = {"B", "KiB", "MiB", "GiB", "TiB"};
@@ -103,8 +104,8 @@ public:
         const Index wall_count = scene.wall_count;
         const int wall_layers = scene.wall_layers;
         const Real dx = spec_.spacing;
-        sim_ = std::make_unique<Simulation<Dim, Kernel>>(std::move(scene), make_materials(spec_),
-                                                         make_settings(spec_));
+        sim_ = std::make_unique<Simulation<Dim, Kernel>>(std::move(scene), fluid_materials(spec_),
+                                                         solver_settings(spec_));
         auto& sim = *sim_;
         sim.evaluate_rates();
         const Real dt0 = std::min(sim.stable_dt(), spec_.time.end_time);

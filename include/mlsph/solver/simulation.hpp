@@ -127,6 +127,21 @@ public:
     std::int64_t fallback_total() const { return fallback_total_; }
     Real min_dt_seen() const { return min_dt_seen_; }
     bool viscous() const { return viscous_; }
+    /// Rows that take part in the rates (fluid, or wall with fluid within reach of the table).
+    const std::vector<std::uint8_t>& active_rows() const { return active_; }
+
+    // ---- single phases of evaluate_rates(), for the micro-benchmarks (bench/bench_solver.cpp):
+    // each redoes its phase at the last evaluated state (same table, shape functions and wall
+    // values), so that it can be timed alone ----
+    void evaluate_eos() { update_pressure_and_volume(); }
+    void evaluate_wall_extrapolation() { extrapolate_walls(); }
+    /// The rate passes (stress, then momentum, mass and motion) of the inviscid or the viscous
+    /// branch, whatever the fluids' viscosity.
+    template <bool Viscous>
+    void evaluate_pair_rates() {
+        rates<Viscous>();
+    }
+
     /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
     Real min_wall_distance() const {
         Real d = std::numeric_limits<Real>::infinity();

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <span>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 namespace mlsph {
@@ -68,34 +69,56 @@ public:
         return c;
     }
 
-    /// Applies `f` to every per-particle array (the single list of fields).
-    template <class F>
-    void for_each_field(F&& f) {
-        f(position);
-        f(velocity);
-        f(density);
-        f(mass);
-        f(volume);
-        f(pressure);
-        f(fluid);
-        f(kind);
-        f(id);
-    }
-
     /// New order: particle k of the result is particle perm[k] of the old set.
     void reorder(std::span<const Index> perm) {
+        ParticleSet scratch;
+        reorder(perm, scratch);
+    }
+    /// The same with the caller's scratch set, which takes the old arrays: reusing it makes a
+    /// reorder allocation-free after the first.
+    void reorder(std::span<const Index> perm, ParticleSet& scratch) {
         if (static_cast<Index>(perm.size()) != size())
             throw std::invalid_argument("ParticleSet::reorder: permutation size mismatch");
-        for_each_field([&perm](auto& f) { apply_permutation(f, perm); });
+        for_each_field_with(scratch,
+                            [&perm](auto& f, auto& tmp) { apply_permutation(f, perm, tmp); });
     }
 
     /// Gathers v[perm[k]] into position k (v is reused as the destination).
     template <class T, class A>
     static void apply_permutation(std::vector<T, A>& v, std::span<const Index> perm) {
-        std::vector<T, A> tmp(v.size());
+        std::vector<T, A> tmp;
+        apply_permutation(v, perm, tmp);
+    }
+    /// The same through tmp, which ends up holding the old order (and keeps its capacity).
+    template <class T, class A>
+    static void apply_permutation(std::vector<T, A>& v, std::span<const Index> perm,
+                                  std::vector<T, A>& tmp) {
+        tmp.resize(v.size());
         for (std::size_t k = 0; k < perm.size(); ++k)
             tmp[k] = v[static_cast<std::size_t>(perm[k])];
         v.swap(tmp);
+    }
+
+private:
+    // The member pointers of every per-particle array: the single list of fields, from which
+    // for_each_field and for_each_field_with are made.
+    static constexpr auto fields() {
+        return std::make_tuple(&ParticleSet::position, &ParticleSet::velocity,
+                               &ParticleSet::density, &ParticleSet::mass, &ParticleSet::volume,
+                               &ParticleSet::pressure, &ParticleSet::fluid, &ParticleSet::kind,
+                               &ParticleSet::id);
+    }
+
+public:
+    /// Applies `f` to every per-particle array.
+    template <class F>
+    void for_each_field(F&& f) {
+        std::apply([&](auto... m) { (f(this->*m), ...); }, fields());
+    }
+    /// Applies `f(mine, theirs)` to every per-particle array of this set and `other`.
+    template <class F>
+    void for_each_field_with(ParticleSet& other, F&& f) {
+        std::apply([&](auto... m) { (f(this->*m, other.*m), ...); }, fields());
     }
 };
 

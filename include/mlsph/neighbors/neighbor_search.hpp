@@ -61,8 +61,10 @@ public:
     }
 
     /// The permutation that orders the particles by cell (row-major cell index, stable):
-    /// pass it to ParticleSet::reorder for locality in the pair loops.
-    std::vector<Index> cell_order(const std::vector<VecD>& x) {
+    /// pass it to ParticleSet::reorder for locality in the pair loops. A reference to this
+    /// search's own buffer (no copy: the solver sorts inside its time loop), valid until the
+    /// next cell_order() or build().
+    const std::vector<Index>& cell_order(const std::vector<VecD>& x) {
         bin(x);
         return sorted_;
     }

@@ -127,6 +127,21 @@ public:
     std::int64_t fallback_total() const { return fallback_total_; }
     Real min_dt_seen() const { return min_dt_seen_; }
     bool viscous() const { return viscous_; }
+    /// Rows that take part in the rates (fluid, or wall with fluid within reach of the table).
+    const std::vector<std::uint8_t>& active_rows() const { return active_; }
+
+    // ---- single phases of evaluate_rates(), for the micro-benchmarks (bench/bench_solver.cpp):
+    // each redoes its phase at the last evaluated state (same table, shape functions and wall
+    // values), so that it can be timed alone ----
+    void evaluate_eos() { update_pressure_and_volume(); }
+    void evaluate_wall_extrapolation() { extrapolate_walls(); }
+    /// The rate passes (stress, then momentum, mass and motion) of the inviscid or the viscous
+    /// branch, whatever the fluids' viscosity.
+    template <bool Viscous>
+    void evaluate_pair_rates() {
+        rates<Viscous>();
+    }
+
     /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
     Real min_wall_distance() const {
         Real d = std::numeric_limits<Real>::infinity();
@@ -410,9 +425,11 @@ private:
             return;
         if (rebuilds_since_sort_++ % s_.reorder_interval != 0)
             return;
-        const std::vector<Index> perm = search_.cell_order(ps_.position);
-        ps_.reorder(perm);
-        ParticleSet<Dim>::apply_permutation(wall_normal_, perm);
+        // Through kept scratch arrays and the search's own permutation: no allocation in the
+        // time loop (tests/unit/test_step_allocations.cpp).
+        const std::vector<Index>& perm = search_.cell_order(ps_.position);
+        ps_.reorder(perm, reorder_scratch_);
+        ParticleSet<Dim>::apply_permutation(wall_normal_, perm, normal_scratch_);
         // The table refers to the old order: force a rebuild.
         search_.build(ps_.position, table_);
     }
@@ -736,6 +753,8 @@ private:
     std::vector<MatD> stress_;
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;
+    ParticleSet<Dim> reorder_scratch_; ///< the arrays of the order before the last cell sort
+    std::vector<VecD> normal_scratch_;
 
     Real time_ = 0.0, dt_ = 0.0, first_dt_ = 0.0;
     Real min_dt_seen_ = std::numeric_limits<Real>::infinity();

@@ -28,6 +28,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CGAL REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
+find_package(muparser REQUIRED) # analytic initial fields in case files
 
 if(MLSPH_SANITIZE)
   add_compile_options(-fsanitize=${MLSPH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)

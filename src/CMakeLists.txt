@@ -7,5 +7,5 @@ set_target_properties(mlsph PROPERTIES EXPORT_NAME mlsph VERSION ${PROJECT_VERSI
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} POSITION_INDEPENDENT_CODE ON)
 target_include_directories(mlsph PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mlsph PUBLIC mlsph::core
-  PRIVATE hdf5::hdf5 CGAL::CGAL tomlplusplus::tomlplusplus fmt::fmt)
+  PRIVATE hdf5::hdf5 CGAL::CGAL tomlplusplus::tomlplusplus fmt::fmt muparser::muparser)
 target_compile_options(mlsph PRIVATE -Wall -Wextra)

@@ -3,6 +3,8 @@
 // with a problem. The schema is documented in docs/case-files.md; keep the two in step.
 #include "mlsph/case/case_reader.hpp"
 
+#include "case/expression.hpp"
+
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
@@ -754,8 +756,9 @@ bool read_polygon(Ctx& c, const toml::node& n, const std::string& key, RegionSpe
 }
 
 /// A table holding exactly one of box / polygon (fluid regions, wall obstacles).
-bool read_region(Ctx& c, const toml::table& t, const std::string& path, RegionSpec& out) {
-    check_keys(c, t, path, {"box", "polygon"});
+bool read_region(Ctx& c, const toml::table& t, const std::string& path, RegionSpec& out,
+                 const std::vector<std::string_view>& allowed = {"box", "polygon"}) {
+    check_keys(c, t, path, allowed);
     const toml::node* box = t.get("box");
     const toml::node* poly = t.get("polygon");
     if (box && poly) {
@@ -769,6 +772,87 @@ bool read_region(Ctx& c, const toml::table& t, const std::string& path, RegionSp
     c.missing(&t, path,
               "a region needs box = { min = [...], max = [...] } or polygon = [[x, y], ...]");
     return false;
+}
+
+/// An analytic expression of x, y (and z in 3D), or a plain number; compiled here so that a bad
+/// expression is reported with its key and line before any work is done.
+bool as_expression(Ctx& c, const toml::node& n, const std::string& key, std::string& out) {
+    const char* vars = c.dim == 3 ? "x, y, z" : "x, y";
+    if (n.is_number()) {
+        const auto v = as_number(c, n, key, any_finite);
+        if (v)
+            out = format_double(*v);
+        return v.has_value();
+    }
+    const auto* str = n.as_string();
+    if (!str) {
+        c.error(n, key,
+                fmt::format("expected an expression of {} (a string) or a number, got {}", vars,
+                            type_name(n)));
+        return false;
+    }
+    try {
+        detail::Expression e(str->get(), c.dim == 3 ? 3 : 2);
+    } catch (const std::invalid_argument& e) {
+        c.error(n, key, fmt::format("invalid expression: {}; the variables are {}", e.what(), vars));
+        return false;
+    }
+    out = str->get();
+    return true;
+}
+
+/// A [[fluid.region]]: a region plus optional analytic initial fields.
+bool read_fluid_region(Ctx& c, const toml::table& t, const std::string& path, RegionSpec& out,
+                       bool hydrostatic) {
+    bool ok = read_region(c, t, path, out, {"box", "polygon", "inside", "velocity", "pressure"});
+    if (const toml::node* n = t.get("inside")) {
+        const std::string kp = join_path(path, "inside");
+        if (as_expression(c, *n, kp, out.inside))
+            out.inside_where = c.ref(*n, kp);
+        else
+            ok = false;
+    }
+    if (const toml::node* n = t.get("velocity")) {
+        const std::string kp = join_path(path, "velocity");
+        const auto* a = n->as_array();
+        const std::size_t want = c.components();
+        if (!a) {
+            c.error(*n, kp,
+                    fmt::format("expected an array of {} expressions, got {}",
+                                want ? std::to_string(want) : std::string("2 or 3"),
+                                type_name(*n)));
+            ok = false;
+        } else if (want == 0 ? (a->size() != 2 && a->size() != 3) : a->size() != want) {
+            c.error(*n, kp,
+                    fmt::format("expected {} expressions (dimension {}), got {}", want, c.dim,
+                                a->size()));
+            ok = false;
+        } else {
+            std::vector<std::string> comps(a->size());
+            bool all = true;
+            for (std::size_t k = 0; k < a->size(); ++k)
+                all = as_expression(c, (*a)[k], index_path(kp, k), comps[k]) && all;
+            if (all) {
+                out.velocity = std::move(comps);
+                out.velocity_where = c.ref(*n, kp);
+            }
+            ok = ok && all;
+        }
+    }
+    if (const toml::node* n = t.get("pressure")) {
+        const std::string kp = join_path(path, "pressure");
+        if (hydrostatic) {
+            c.error(*n, kp,
+                    "an initial pressure field needs hydrostatic = false in its [[fluid]] (the "
+                    "hydrostatic start would replace it)");
+            ok = false;
+        } else if (as_expression(c, *n, kp, out.pressure)) {
+            out.pressure_where = c.ref(*n, kp);
+        } else {
+            ok = false;
+        }
+    }
+    return ok;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -792,7 +876,8 @@ void read_particles(Ctx& c, const toml::table& root, CaseSpec& s) {
     const std::string p = "particles";
     check_keys(
         c, *t, p,
-        {"spacing", "kernel", "h_over_dx", "mls_weighting", "mls_derivative", "mls_max_condition"});
+        {"spacing", "kernel", "h_over_dx", "mls_weighting", "mls_derivative", "mls_max_condition",
+         "perturbation"});
     read_number(c, *t, p, "spacing", s.spacing, positive, true);
     read_enum<KernelType>(c, *t, p, "kernel", s.kernel,
                           {{"cubic_spline", KernelType::CubicSpline},
@@ -804,6 +889,7 @@ void read_particles(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_enum<MlsDerivative>(c, *t, p, "mls_derivative", s.mls_derivative,
                              {{"full", MlsDerivative::Full}, {"diffuse", MlsDerivative::Diffuse}});
     read_number(c, *t, p, "mls_max_condition", s.mls_max_condition, Range{1.0, inf, true, false});
+    read_number(c, *t, p, "perturbation", s.perturbation, Range{0.0, 0.5, false, true});
 }
 
 void read_physics(Ctx& c, const toml::table& root, CaseSpec& s) {
@@ -892,8 +978,8 @@ void read_fluids(Ctx& c, const toml::table& root, CaseSpec& s) {
                         "each fluid needs at least one [[fluid.region]] (a box or a polygon)");
             for (std::size_t j = 0; j < regions->size(); ++j) {
                 RegionSpec r;
-                if (read_region(c, *(*regions)[j].as_table(), index_path(join_path(p, "region"), j),
-                                r))
+                if (read_fluid_region(c, *(*regions)[j].as_table(),
+                                      index_path(join_path(p, "region"), j), r, f.hydrostatic_init))
                     f.regions.push_back(std::move(r));
             }
         }

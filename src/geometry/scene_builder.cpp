@@ -3,6 +3,9 @@
 #include "mlsph/geometry/scene.hpp"
 
 #include "mlsph/case/case_error.hpp"
+#include "mlsph/physics/tait_eos.hpp"
+
+#include "case/expression.hpp"
 #include "mlsph/kernels/kernels.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -14,8 +17,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -105,14 +110,15 @@ struct Region {
     CgalPolygon cgal; // 2D polygons only
     std::vector<Vec2d> vertices;
     double volume = 0.0;
+    std::shared_ptr<const detail::Expression> inside; // fluid regions: the "inside" filter
 
     /// xp is the lattice point already offset by tie_break_offset.
     bool contains(const Vec<Dim>& xp) const {
         if (!bbox.contains(xp))
             return false;
-        if (!polygon)
-            return true;
-        return cgal.bounded_side(CgalPoint(xp[0], xp[1])) == CGAL::ON_BOUNDED_SIDE;
+        if (polygon && cgal.bounded_side(CgalPoint(xp[0], xp[1])) != CGAL::ON_BOUNDED_SIDE)
+            return false;
+        return !inside || (*inside)(xp[0], xp[1], Dim == 3 ? xp[Dim - 1] : 0.0) != 0.0;
     }
 };
 
@@ -121,6 +127,8 @@ Region<Dim> make_region(const RegionSpec& r, const std::string& fallback_key) {
     Region<Dim> reg;
     reg.spec = &r;
     reg.key = key_of(r.where, fallback_key);
+    if (!r.inside.empty())
+        reg.inside = std::make_shared<const detail::Expression>(r.inside, Dim);
     if (r.shape == RegionSpec::Shape::Box) {
         reg.volume = 1.0;
         for (int k = 0; k < Dim; ++k) {
@@ -492,6 +500,11 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
 
     auto& ps = scene.particles;
     ps.reserve(static_cast<Index>(std::min(s.estimate.particles * 1.05 + 64.0, 2.0e9)));
+    // Perturbed lattice: a fixed seed, and the raw 64-bit output turned into [-1, 1) by hand
+    // (std::uniform_real_distribution is not the same on every standard library), so a case
+    // gives the same particles everywhere.
+    std::mt19937_64 rng(20120425);
+    auto jitter = [&]() { return 2.0 * static_cast<Real>(rng() >> 11) * 0x1.0p-53 - 1.0; };
 
     // ---- fluid particles ----
     const Real min_clearance = 0.5 * dx - 1e-6 * dx;
@@ -505,6 +518,16 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
         const auto& regions = s.fluid_regions[f];
         for (std::size_t r = 0; r < regions.size(); ++r) {
             const Region<Dim>& reg = regions[r];
+            const RegionSpec& rs = *reg.spec;
+            // Analytic initial fields (checked by the reader, so they compile).
+            std::vector<detail::Expression> vel_expr;
+            for (const auto& e : rs.velocity)
+                vel_expr.emplace_back(e, Dim);
+            std::optional<detail::Expression> p_expr;
+            if (!rs.pressure.empty())
+                p_expr.emplace(rs.pressure, Dim);
+            const TaitEos eos(rho0, fl.eos.bulk_modulus, fl.eos.gamma,
+                              fl.eos.background_pressure);
             Index in_region = 0;
             for_each_lattice_point<Dim>(s.lattice, reg.bbox, [&](const Vec<Dim>& x) {
                 const Vec<Dim> xp = x + s.delta;
@@ -559,9 +582,38 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
                                                  : "is only this far from a wall surface:",
                                          num(std::abs(d)), num(0.5 * dx)));
                 }
+                Vec<Dim> xi = x;
+                if (spec.perturbation > 0.0) {
+                    for (int k = 0; k < Dim; ++k)
+                        xi[k] += spec.perturbation * dx * jitter();
+                    xi = s.domain.wrap(xi);
+                }
+                const double z = Dim == 3 ? xi[Dim - 1] : 0.0;
+                Vec<Dim> vi = v0;
+                for (std::size_t k = 0; k < vel_expr.size(); ++k) {
+                    vi[static_cast<int>(k)] = vel_expr[k](xi[0], xi[1], z);
+                    if (!std::isfinite(vi[static_cast<int>(k)]))
+                        fail(rs.velocity_where, rs.velocity[k],
+                             fmt::format("the initial velocity component {} is {} at {}",
+                                         axis_name(static_cast<int>(k)),
+                                         num(vi[static_cast<int>(k)]), point_str<Dim>(xi)));
+                }
+                Real rho = rho0;
+                if (p_expr) {
+                    const Real p = (*p_expr)(xi[0], xi[1], z);
+                    rho = eos.density(eos.background() + p);
+                    if (!std::isfinite(p) || !std::isfinite(rho) || !(rho > 0.0))
+                        fail(rs.pressure_where, rs.pressure,
+                             fmt::format("the initial pressure is {} at {}, which the equation of "
+                                         "state of fluid \"{}\" cannot take (it needs p > -{})",
+                                         num(p), point_str<Dim>(xi), fl.name,
+                                         num(fl.eos.bulk_modulus)));
+                }
+                // The mass follows the density, so that V = m / rho stays the lattice volume
+                // (as for the solver's hydrostatic start).
                 const Index i =
-                    ps.add(x, v0, rho0 * V, V, static_cast<std::int32_t>(f), ParticleKind::Fluid);
-                ps.density[static_cast<std::size_t>(i)] = rho0;
+                    ps.add(xi, vi, rho * V, V, static_cast<std::int32_t>(f), ParticleKind::Fluid);
+                ps.density[static_cast<std::size_t>(i)] = rho;
                 ++scene.fluid_counts[f];
             });
             // (e) a region without particles.

@@ -30,6 +30,15 @@ struct RegionSpec {
     std::array<double, 3> box_max{0, 0, 0};
     std::vector<std::array<double, 2>> polygon; ///< vertices, counter-clockwise or not
     SourceRef where;
+    /// Fluid regions only: initial velocity, one expression of x, y[, z] per component (empty:
+    /// the fluid's initial_velocity), and initial pressure above the fluid's background
+    /// pressure (empty: none). Checked by the reader, evaluated by the scene builder.
+    std::vector<std::string> velocity;
+    std::string pressure;
+    /// Fluid regions only: the region keeps only the lattice points where this expression of
+    /// x, y[, z] is non-zero (e.g. "x^2 + y^2 < 1" cuts a disc from a box); empty: all.
+    std::string inside;
+    SourceRef velocity_where, pressure_where, inside_where;
 };
 
 struct EosSpec {
@@ -134,6 +143,9 @@ struct CaseSpec {
     /// MLS fallback to order 0 when the 1-norm condition number of the scaled moment matrix
     /// exceeds this.
     double mls_max_condition = 1e6;
+    /// Fluid particles are displaced from the lattice by up to this fraction of dx in each
+    /// component (uniform, fixed seed): a perturbed lattice. 0 = the plain lattice.
+    double perturbation = 0.0;
 
     std::array<double, 3> gravity{0, -9.81, 0};
     std::vector<FluidSpec> fluids;

@@ -1,0 +1,197 @@
+"""Shared machinery of scripts/validate: running mlsph-run, reading its output, small numerics.
+
+A run is one mlsph-run of a case file with --set overrides, in its own directory under the
+validation output. A finished run (summary with exit code 0, or 3 = stopped itself) with the
+same command is reused unless --force is given, so a subset or a report can be redone cheaply.
+"""
+import csv
+import glob
+import json
+import math
+import os
+import shlex
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+DATA = os.path.normpath(os.path.join(ROOT, "..", "shared", "data"))
+if not os.path.isdir(DATA):
+    DATA = "/work/shared/data"
+
+
+class Options:
+    """What the command line chose (filled by scripts/validate)."""
+    quick = False
+    force = False
+    threads = 1
+    nice = 10
+    binary = os.path.join(ROOT, "build", "release", "bin", "mlsph-run")
+    out = None  # validation output directory
+
+
+OPT = Options()
+
+
+def log(msg):
+    print(f"[validate] {msg}", flush=True)
+
+
+class Run:
+    """One mlsph-run: case file, overrides, and what the analysis needs to know about it."""
+
+    def __init__(self, case, label, case_file, sets=(), **meta):
+        self.case = case
+        self.label = label
+        self.case_file = case_file
+        self.sets = list(sets)
+        self.meta = meta
+        self.dir = os.path.join(OPT.out, case, label)
+
+    def command(self):
+        cmd = [OPT.binary, os.path.join(ROOT, self.case_file), "-o", self.dir,
+               "--progress", "lines", "-q"]
+        if OPT.threads:
+            cmd += ["--threads", str(OPT.threads)]
+        for s in self.sets:
+            cmd += ["--set", s]
+        return cmd
+
+    @property
+    def name(self):
+        return os.path.splitext(os.path.basename(self.case_file))[0]
+
+    def summary_path(self):
+        return os.path.join(self.dir, self.name + "_summary.json")
+
+    def done(self):
+        try:
+            with open(os.path.join(self.dir, "command.json")) as f:
+                same = json.load(f) == self.key()
+            with open(self.summary_path()) as f:
+                return same and json.load(f)["exit_code"] in (0, 3)
+        except (OSError, ValueError, KeyError):
+            return False
+
+    def key(self):
+        # Threads and the binary path do not change the result (same bits on 1 and N threads).
+        return {"case_file": self.case_file, "sets": self.sets}
+
+    def execute(self):
+        if self.done() and not OPT.force:
+            log(f"{self.case}/{self.label}: reusing the finished run in {self.dir}")
+            return
+        os.makedirs(self.dir, exist_ok=True)
+        for f in glob.glob(os.path.join(self.dir, "*")):
+            if os.path.isfile(f):
+                os.remove(f)
+        cmd = self.command()
+        if OPT.nice:
+            cmd = ["nice", "-n", str(OPT.nice)] + cmd
+        log(f"{self.case}/{self.label}: {' '.join(shlex.quote(c) for c in cmd)}")
+        t0 = time.time()
+        with open(os.path.join(self.dir, "run.log"), "w") as lf:
+            rc = subprocess.call(cmd, stdout=lf, stderr=subprocess.STDOUT)
+        log(f"{self.case}/{self.label}: exit {rc} after {time.time() - t0:.0f} s")
+        if rc == 2 or not os.path.exists(self.summary_path()):
+            with open(os.path.join(self.dir, "run.log")) as lf:
+                sys.stderr.write(lf.read()[-3000:])
+            raise RuntimeError(f"{self.case}/{self.label}: mlsph-run failed with exit code {rc}")
+        with open(os.path.join(self.dir, "command.json"), "w") as f:
+            json.dump(self.key(), f)
+
+    def summary(self):
+        with open(self.summary_path()) as f:
+            return json.load(f)
+
+    def csv(self):
+        """The run's time series as a dict of numpy arrays, one per column."""
+        path = os.path.join(self.dir, self.name + "_globals.csv")
+        with open(path) as f:
+            rows = list(csv.reader(f))
+        head, body = rows[0], np.array(rows[1:], dtype=float)
+        return {h: body[:, i] for i, h in enumerate(head)}
+
+    def frames(self):
+        """(time, path) of every HDF5 frame, in time order."""
+        import h5py
+        out = []
+        for p in sorted(glob.glob(os.path.join(self.dir, self.name + "_*.h5"))):
+            with h5py.File(p, "r") as f:
+                out.append((float(f.attrs["time"]), p))
+        return sorted(out)
+
+    def frame_at(self, t):
+        """The HDF5 frame nearest to time t, as (time, dict of arrays: points, fields...)."""
+        import h5py
+        fr = self.frames()
+        if not fr:
+            raise RuntimeError(f"{self.dir}: no HDF5 frames")
+        tf, p = min(fr, key=lambda x: abs(x[0] - t))
+        d = {}
+        with h5py.File(p, "r") as f:
+            d["points"] = f["points"][:]
+            for k in f["fields"]:
+                d[k] = f["fields"][k][:]
+        return tf, d
+
+    def ok(self):
+        s = self.summary()
+        return s["exit_code"] == 0
+
+    def reached(self):
+        return self.summary()["simulated_time"]
+
+
+def observed_order(e_coarse, e_fine, ratio=2.0):
+    """Order p from two errors at spacings differing by `ratio`: e ~ dx^p."""
+    if not (e_coarse > 0 and e_fine > 0):
+        return float("nan")
+    return math.log(e_coarse / e_fine) / math.log(ratio)
+
+
+def read_reference(name):
+    """A CSV of /work/shared/data (lines starting with # skipped) as a dict of arrays."""
+    path = os.path.join(DATA, name)
+    with open(path) as f:
+        lines = [ln for ln in f if not ln.startswith("#") and ln.strip()]
+    head = lines[0].strip().split(",")
+    body = np.array([[float(v) for v in ln.strip().split(",")] for ln in lines[1:]])
+    return {h: body[:, i] for i, h in enumerate(head)}, path
+
+
+def variants():
+    """The four MLS variants of the comparison table: (label, weighting, derivative)."""
+    return [("W-full", "W", "full"), ("W-diffuse", "W", "diffuse"),
+            ("WV-full", "WV", "full"), ("WV-diffuse", "WV", "diffuse")]
+
+
+def variant_sets(weighting, derivative):
+    return [f"particles.mls_weighting={weighting}", f"particles.mls_derivative={derivative}"]
+
+
+def fmt(v, digits=3):
+    if v is None:
+        return "—"
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if not math.isfinite(v):
+        return "n/a"
+    if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e5):
+        return f"{v:.{digits - 1}e}"
+    return f"{v:.{digits}g}"
+
+
+def pct(v):
+    return "n/a" if v is None or not math.isfinite(v) else f"{100 * v:.2f} %"
+
+
+def plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as p
+    return p

@@ -1,0 +1,3 @@
+"""Not implemented yet."""
+TITLE = "dambreak2fluid"
+IMPLEMENTED = False

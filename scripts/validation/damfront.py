@@ -1,0 +1,165 @@
+"""Dam break surge front against Martin & Moyce (1952) and Koshizuka & Oka (1996)."""
+import math
+
+import numpy as np
+
+from .common import OPT, Run, fmt, observed_order, pct, plt, read_reference, variant_sets, variants
+
+TITLE = "Dam break surge front (Martin & Moyce 1952, Koshizuka & Oka 1996)"
+IMPLEMENTED = True
+CASE = "cases/damfront.toml"
+A, G = 1.0, 9.81
+T_SCALE = math.sqrt(2 * G / A)   # T = t sqrt(2 g / a)
+T_CMP = 3.0                      # compare up to T = 3 (the front reaches the far wall at T ~ 3.3)
+TARGET_KO = 0.05                 # mean relative front error against Koshizuka & Oka at a/dx = 50
+# Fast variant (a/dx = 12.5, to T = 3): measured 6.6 % against K&O (this script, --quick). A
+# broken pressure gradient or gravity moves the front by order one; the limit is the measured
+# value plus the measured change from a/dx = 12.5 to 25 (4 points), rounded up.
+QUICK_LIMIT_KO = 0.12
+
+
+def resolutions():
+    # (a/dx, end T); the finest only to T = 3 when CPU is short (the report says which ran)
+    if OPT.quick:
+        return [(12.5, 3.0)]
+    return [(25, 8.0), (50, 8.0), (100, 3.0)]
+
+
+def runs():
+    out = []
+    for n, T in resolutions():
+        dx = A / n
+        out.append(Run("damfront", f"adx{n:g}", CASE,
+                       [f"particles.spacing={dx:.10g}", f"time.end={T / T_SCALE:.6g}"],
+                       adx=n, dx=dx, T_end=T, variant="W-full"))
+    if not OPT.quick:
+        n, _ = resolutions()[0]
+        for lab, w, d in variants()[1:]:
+            dx = A / n
+            out.append(Run("damfront", f"adx{n:g}-{lab}", CASE,
+                           [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"]
+                           + variant_sets(w, d), adx=n, dx=dx, T_end=T_CMP, variant=lab))
+    return out
+
+
+def front(run):
+    """(T, Z): the front is the outermost particle plus half a spacing (the lattice cell edge,
+    as for the initial column: Z = 1 at T = 0), inside the tank."""
+    c = run.csv()
+    return c["time"] * T_SCALE, (c["front_max_x_water"] + 0.5 * run.meta["dx"]) / A
+
+
+def errors(run, ref):
+    T, Z = front(run)
+    sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] <= T[-1])
+    zs = np.interp(ref["T"][sel], T, Z)
+    return float(np.mean(np.abs(zs - ref["Z"][sel]) / ref["Z"][sel])), int(sel.sum())
+
+
+def analyse(rs, figdir):
+    mm, mm_path = read_reference("martin_moyce_1952_front_a2.25in_n2sq2.csv")
+    ko, ko_path = read_reference("koshizuka_oka_1996_front.csv")
+    main = [r for r in rs if r.meta["variant"] == "W-full"]
+    rows, errs = [], {}
+    for r in main:
+        s = r.summary()
+        e_mm, n_mm = errors(r, mm)
+        e_ko, n_ko = errors(r, ko)
+        errs[r.meta["adx"]] = (e_mm, e_ko)
+        rows.append([fmt(r.meta["adx"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
+                     f"{r.reached() * T_SCALE:.2f} (of {r.meta['T_end']:g})",
+                     "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                     pct(e_mm), pct(e_ko), fmt(s["wall_seconds"], 3)])
+    # observed order of the self-convergence of the front curve (T <= 3)
+    order_rows = []
+    curves = {r.meta["adx"]: front(r) for r in main}
+    Tg = np.linspace(0.2, T_CMP, 60)
+    res = sorted(curves)
+    diffs = []
+    for a, b in zip(res, res[1:]):
+        za = np.interp(Tg, *curves[a])
+        zb = np.interp(Tg, *curves[b])
+        diffs.append((a, b, float(np.mean(np.abs(za - zb)))))
+    for (a, b, d1), (_, c, d2) in zip(diffs, diffs[1:]):
+        order_rows.append([f"{a:g} / {b:g} / {c:g}", fmt(d1), fmt(d2),
+                           fmt(observed_order(d1, d2, b / a))])
+    # the MLS variants at the coarsest resolution
+    var_rows = []
+    for r in rs:
+        if r.meta["adx"] != res[0]:
+            continue
+        s = r.summary()
+        e_mm, _ = errors(r, mm)
+        e_ko, _ = errors(r, ko)
+        var_rows.append([r.meta["variant"], fmt(r.meta["adx"]), pct(e_mm), pct(e_ko),
+                         "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                         fmt(s["wall_seconds"], 3)])
+
+    p = plt()
+    fig, ax = p.subplots(figsize=(7, 4.5))
+    for r in main:
+        T, Z = front(r)
+        ax.plot(T, Z, label=f"mlsph a/dx = {r.meta['adx']:g}")
+    ax.plot(mm["T"], mm["Z"], "ks", mfc="none", label="Martin & Moyce (1952)")
+    ax.plot(ko["T"], ko["Z"], "r^", mfc="none", label="Koshizuka & Oka (1996)")
+    ax.axvline(T_CMP, color="0.7", lw=0.8, ls="--")
+    ax.set_xlim(0, max(r.meta["T_end"] for r in main))
+    ax.set_ylim(0.8, 4.2)
+    ax.set_xlabel("T = t sqrt(2g/a)")
+    ax.set_ylabel("Z = x_front / a")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    figname = "damfront" + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    p.close(fig)
+
+    targets, checks, notes = [], [], []
+    if OPT.quick:
+        e_ko = errs[res[0]][1]
+        checks.append(dict(what=f"mean relative front error vs Koshizuka & Oka, a/dx = {res[0]:g}",
+                           value=e_ko, limit=QUICK_LIMIT_KO, ok=e_ko < QUICK_LIMIT_KO))
+    if 50 in errs:
+        e_ko = errs[50][1]
+        targets.append(dict(what="mean relative front error vs Koshizuka & Oka at a/dx = 50",
+                            value=pct(e_ko), target="< 5 %", met=e_ko < TARGET_KO,
+                            note="" if e_ko < TARGET_KO else f"missed by {pct(e_ko - TARGET_KO)} (absolute)"))
+        checks.append(dict(what="front error vs K&O at a/dx = 50", value=e_ko, limit=TARGET_KO,
+                           ok=e_ko < TARGET_KO))
+    for r in main:
+        if r.meta["T_end"] >= 8:
+            ok = r.summary()["exit_code"] == 0
+            targets.append(dict(what=f"runs to T = 8 without blowing up, a/dx = {r.meta['adx']:g}",
+                                value=f"reached T = {r.reached() * T_SCALE:.2f}", target="T = 8",
+                                met=ok, note=""))
+            checks.append(dict(what=f"reached T = 8 at a/dx = {r.meta['adx']:g}", value=ok,
+                               limit=True, ok=ok))
+    sign = []
+    for r in main:
+        T, Z = front(r)
+        sel = (ko["T"] > 0) & (ko["T"] <= T_CMP)
+        d = np.interp(ko["T"][sel], T, Z) - ko["Z"][sel]
+        sign.append(f"a/dx = {r.meta['adx']:g}: mean Z_sim - Z_exp = {np.mean(d):+.3f} (K&O)")
+    notes.append("Sign of the difference (positive: the computed front leads): " + "; ".join(sign) + ".")
+    notes.append("The experimental fronts start late: the gate is lifted in a finite time in both "
+                 "experiments, while the computation releases the column at once. This is a "
+                 "limit of the comparison, not fitted away (no time shift).")
+    setup = (f"Column a x 2a, a = 1 m, against the left wall of a tank 4a long (walls left, right, "
+             f"bottom; free slip), water rho0 = 1000 kg/m3, c0 = 62.6 m/s = 10 sqrt(2 g 2a), "
+             f"Wendland C2, h = 1.3 dx, default stabilised mode. Front: the largest x of a fluid "
+             f"particle inside the tank plus dx/2 (CSV column front_max_x_water), Z = front / a, "
+             f"T = t sqrt(2g/a). Error: mean over the experimental points with 0 < T <= {T_CMP:g} "
+             f"of |Z_sim(T) - Z_exp| / Z_exp, Z_sim linearly interpolated in T (the CSV rows are "
+             f"every 5 ms). References: `{mm_path}`, `{ko_path}`. Case file `{CASE}`.")
+    return dict(
+        setup=setup, figures=[figname],
+        tables=[dict(title="Front error against the experiments (T <= 3)",
+                     columns=["a/dx", "fluid particles", "particles", "reached T", "run",
+                              "error vs M&M", "error vs K&O", "wall time [s]"], rows=rows),
+                dict(title="Self-convergence of the front curve (mean |Z_coarse - Z_fine| over 0.2 <= T <= 3)",
+                     columns=["a/dx", "diff coarse", "diff fine", "observed order"], rows=order_rows),
+                dict(title=f"MLS variants at a/dx = {res[0]:g} (to T = 3)",
+                     columns=["variant", "a/dx", "error vs M&M", "error vs K&O", "run", "wall time [s]"],
+                     rows=var_rows)],
+        targets=targets, checks=checks, notes=notes,
+        ran=", ".join(f"a/dx = {r.meta['adx']:g} to T = {r.reached() * T_SCALE:.2f}" for r in main))

@@ -1,0 +1,154 @@
+"""Hydrostatic tank (Adami, Hu & Adams 2012, Sec. 6)."""
+import math
+
+import numpy as np
+
+from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+
+TITLE = "Hydrostatic tank (Adami, Hu & Adams 2012)"
+IMPLEMENTED = True
+CASE = "cases/hydrostatic.toml"
+H, G, RHO = 0.9, 9.81, 1000.0
+SETTLE = 1.0            # s: the pressure error is taken over the frames after this time
+TARGET_P = 0.01         # L2 pressure error
+TARGET_V = 0.005        # max spurious speed / sqrt(g H)
+# Fast variant (H/dx = 18, 2 s): measured L2 0.89 % and a start-up transient of 1.49 % of
+# sqrt(gH) at t = 0.1 s (this script, --quick). A wrong wall pressure, EOS or initialisation
+# gives errors of several per cent and speeds of order sqrt(gH) within a second; the limits are
+# twice the measured values.
+QUICK_LIMIT_P = 0.018
+QUICK_LIMIT_V = 0.03
+
+
+def resolutions():
+    if OPT.quick:
+        return [(0.05, 2.0)]
+    return [(0.05, 10.0), (0.025, 10.0)]
+
+
+def runs():
+    out = [Run("hydrostatic", f"dx{dx:g}", CASE, [f"particles.spacing={dx:g}", f"time.end={T:g}"],
+               dx=dx, T_end=T, variant="W-full") for dx, T in resolutions()]
+    if not OPT.quick:
+        dx, T = resolutions()[0]
+        for lab, w, d in variants()[1:]:
+            out.append(Run("hydrostatic", f"dx{dx:g}-{lab}", CASE,
+                           [f"particles.spacing={dx:g}", f"time.end={T:g}"] + variant_sets(w, d),
+                           dx=dx, T_end=T, variant=lab))
+    return out
+
+
+def pressure_error(run):
+    """Largest relative L2 error of the pressure over the fluid, over the frames after SETTLE,
+    and the frame at which it occurs."""
+    worst, at = 0.0, None
+    for t, _ in run.frames():
+        if t < SETTLE - 1e-9:
+            continue
+        tf, d = run.frame_at(t)
+        fl = d["kind"] == 0
+        y = d["points"][fl, 1]
+        p = d["pressure"][fl]
+        pe = RHO * G * (H - y)
+        e = math.sqrt(np.sum((p - pe) ** 2) / np.sum(pe ** 2))
+        if e >= worst:
+            worst, at = e, tf
+    return worst, at
+
+
+def speed_error(run, after=0.0):
+    """Largest particle speed over the CSV rows at t >= after, over sqrt(gH)."""
+    c = run.csv()
+    return float(np.max(c["max_speed"][c["time"] >= after - 1e-9])) / math.sqrt(G * H)
+
+
+def analyse(rs, figdir):
+    main = [r for r in rs if r.meta["variant"] == "W-full"]
+    rows, res = [], {}
+    for r in main:
+        s = r.summary()
+        ep, at = pressure_error(r)
+        ev = speed_error(r)
+        res[r.meta["dx"]] = (ep, ev)
+        rows.append([fmt(r.meta["dx"]), fmt(H / r.meta["dx"]), fmt(s["fluid_particles"]),
+                     fmt(s["particles"]), f"{r.reached():g}", pct(ep), fmt(at), pct(ev),
+                     pct(speed_error(r, SETTLE)), fmt(s["wall_seconds"], 3)])
+    order_rows = []
+    dxs = sorted(res, reverse=True)
+    for a, b in zip(dxs, dxs[1:]):
+        order_rows.append([f"{a:g} / {b:g}", fmt(observed_order(res[a][0], res[b][0], a / b)),
+                           fmt(observed_order(res[a][1], res[b][1], a / b))])
+    var_rows = []
+    for r in rs:
+        if r.meta["dx"] != dxs[0]:
+            continue
+        s = r.summary()
+        ep, _ = pressure_error(r)
+        var_rows.append([r.meta["variant"], fmt(r.meta["dx"]), pct(ep), pct(speed_error(r)),
+                         "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                         fmt(s["wall_seconds"], 3)])
+
+    p = plt()
+    fig, (a1, a2) = p.subplots(1, 2, figsize=(10, 4))
+    yy = np.linspace(0, H, 50)
+    a1.plot(RHO * G * (H - yy) / 1e3, yy, "k-", lw=2, label="rho g (H - y)")
+    for r in main:
+        tf, d = r.frame_at(r.meta["T_end"])
+        fl = d["kind"] == 0
+        a1.plot(d["pressure"][fl] / 1e3, d["points"][fl, 1], ".", ms=1.5,
+                label=f"dx = {r.meta['dx']:g} m, t = {tf:g} s")
+        c = r.csv()
+        a2.semilogy(c["time"], c["max_speed"] / math.sqrt(G * H), label=f"dx = {r.meta['dx']:g} m")
+    a2.axhline(TARGET_V, color="r", ls="--", lw=0.8, label="target 0.5 %")
+    a1.set_xlabel("p [kPa]")
+    a1.set_ylabel("y [m]")
+    a1.legend(fontsize=8)
+    a2.set_xlabel("t [s]")
+    a2.set_ylabel("max |v| / sqrt(g H)")
+    a2.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    figname = "hydrostatic" + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    p.close(fig)
+
+    targets, checks = [], []
+    fine = dxs[-1]
+    ep, ev = res[fine]
+    if OPT.quick:
+        checks.append(dict(what="L2 pressure error", value=ep, limit=QUICK_LIMIT_P, ok=ep < QUICK_LIMIT_P))
+        checks.append(dict(what="max spurious speed / sqrt(gH)", value=ev, limit=QUICK_LIMIT_V,
+                           ok=ev < QUICK_LIMIT_V))
+    else:
+        targets.append(dict(what=f"L2 pressure error after t = {SETTLE:g} s (worst frame), dx = {fine:g}",
+                            value=pct(ep), target="< 1 %", met=ep < TARGET_P,
+                            note="" if ep < TARGET_P else f"missed by {pct(ep - TARGET_P)} (absolute)"))
+        targets.append(dict(what=f"max spurious speed over 10 s, dx = {fine:g}", value=pct(ev),
+                            target="< 0.5 % of sqrt(gH)", met=ev < TARGET_V,
+                            note="" if ev < TARGET_V else f"missed by {pct(ev - TARGET_V)} (absolute)"))
+        checks += [dict(what="L2 pressure error", value=ep, limit=TARGET_P, ok=ep < TARGET_P),
+                   dict(what="spurious speed", value=ev, limit=TARGET_V, ok=ev < TARGET_V)]
+    setup = (f"Water H = {H} m deep in a tank 2 m wide and 1 m tall (walls left, right, bottom; "
+             f"free slip), g = {G} m/s2, rho0 = {RHO:g} kg/m3, c0 = 29.7 m/s = 10 sqrt(gH), run "
+             f"for 10 s from the hydrostatic start of the solver (docs/formulation.md Sec. 8: "
+             f"no gravity ramp, unlike Adami et al.). Pressure error: relative L2 over the fluid "
+             f"particles, sqrt(sum (p - rho0 g (H - y))^2 / sum (rho0 g (H - y))^2), at every "
+             f"HDF5 frame (every 0.5 s) after the settling time t = {SETTLE:g} s; the worst "
+             f"frame is reported. Spurious speed: the largest particle speed in any CSV row "
+             f"(every 0.01 s) over the whole run, divided by sqrt(gH) (the target's measure: it "
+             f"includes the start-up transient of the first 0.5 s), and the same after the "
+             f"settling time. Case file `{CASE}`.")
+    return dict(setup=setup, figures=[figname],
+                tables=[dict(title="Pressure and spurious speed",
+                             columns=["dx [m]", "H/dx", "fluid particles", "particles", "reached t [s]",
+                                      "L2 pressure error", "worst at t [s]", "max speed / sqrt(gH)",
+                                      f"same, t >= {SETTLE:g} s", "wall time [s]"], rows=rows),
+                        dict(title="Observed order", columns=["dx", "pressure error", "speed"],
+                             rows=order_rows),
+                        dict(title=f"MLS variants at dx = {dxs[0]:g} m",
+                             columns=["variant", "dx [m]", "L2 pressure error", "max speed / sqrt(gH)",
+                                      "run", "wall time [s]"], rows=var_rows)],
+                targets=targets, checks=checks, notes=[],
+                ran=", ".join(f"dx = {r.meta['dx']:g} m (H/dx = {H / r.meta['dx']:g}) to t = {r.reached():g} s"
+                              for r in main))

@@ -1,0 +1,3 @@
+"""Not implemented yet."""
+TITLE = "poiseuille"
+IMPLEMENTED = False

@@ -23,6 +23,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cases/CMakeLists.txt)
   add_subdirectory(cases)
 endif()
 
+# The validation cases (scripts/validate): fast variants in the default suite, full ones
+# under the label "validation".
+if(EXISTS /usr/bin/python3 AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/validation/CMakeLists.txt)
+  add_subdirectory(validation)
+endif()
+
 # The installed package works for a consumer: install into the build tree, then configure and
 # build tests/consumer against it with find_package(mlsph).
 add_test(NAME install_consumer

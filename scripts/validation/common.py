@@ -30,6 +30,7 @@ class Options:
     nice = 10
     binary = os.path.join(ROOT, "build", "release", "bin", "mlsph-run")
     out = None  # validation output directory
+    budget = 0.0  # runs estimated above this many particle-steps are skipped (0: none)
 
 
 OPT = Options()
@@ -101,6 +102,20 @@ class Run:
             raise RuntimeError(f"{self.case}/{self.label}: mlsph-run failed with exit code {rc}")
         with open(os.path.join(self.dir, "command.json"), "w") as f:
             json.dump(self.key(), f)
+
+    def cost(self):
+        """Estimated particle-steps of the run, from mlsph-run --dry-run (particles of every
+        kind times the estimated steps at the first time step)."""
+        cmd = [c for c in self.command() if c != "-q"] + ["--dry-run"]  # quiet hides the counts
+        out = subprocess.run(cmd, capture_output=True, text=True).stdout
+        n, steps = 0, 0
+        for ln in out.splitlines():
+            w = ln.split()
+            if "particles" in w and (w[0] in ("fluid", "walls")):
+                n += int(w[w.index("particles") - 1])
+            if "estimated" in w and "steps" in w:
+                steps = float(w[w.index("steps") + 1])
+        return n * steps
 
     def summary(self):
         with open(self.summary_path()) as f:

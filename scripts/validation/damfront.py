@@ -12,10 +12,10 @@ A, G = 1.0, 9.81
 T_SCALE = math.sqrt(2 * G / A)   # T = t sqrt(2 g / a)
 T_CMP = 3.0                      # compare up to T = 3 (the front reaches the far wall at T ~ 3.3)
 TARGET_KO = 0.05                 # mean relative front error against Koshizuka & Oka at a/dx = 50
-# Fast variant (a/dx = 12.5, to T = 3): measured 6.6 % against K&O (this script, --quick). A
-# broken pressure gradient or gravity moves the front by order one; the limit is the measured
-# value plus the measured change from a/dx = 12.5 to 25 (4 points), rounded up.
-QUICK_LIMIT_KO = 0.12
+# Fast variant (a/dx = 12.5, to T = 3): measured 5.0 % against K&O (this script, --quick). A
+# broken pressure gradient or gravity moves the front by order one; the limit is twice the
+# measured value.
+QUICK_LIMIT_KO = 0.10
 
 
 def resolutions():
@@ -27,18 +27,16 @@ def resolutions():
 
 def runs():
     out = []
-    for n, T in resolutions():
+    for k, (n, T) in enumerate(resolutions()):
         dx = A / n
         out.append(Run("damfront", f"adx{n:g}", CASE,
                        [f"particles.spacing={dx:.10g}", f"time.end={T / T_SCALE:.6g}"],
                        adx=n, dx=dx, T_end=T, variant="W-full"))
-    if not OPT.quick:
-        n, _ = resolutions()[0]
-        for lab, w, d in variants()[1:]:
-            dx = A / n
-            out.append(Run("damfront", f"adx{n:g}-{lab}", CASE,
-                           [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"]
-                           + variant_sets(w, d), adx=n, dx=dx, T_end=T_CMP, variant=lab))
+        if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution, cheap first
+            for lab, w, d in variants()[1:]:
+                out.append(Run("damfront", f"adx{n:g}-{lab}", CASE,
+                               [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"]
+                               + variant_sets(w, d), adx=n, dx=dx, T_end=T_CMP, variant=lab))
     return out
 
 

@@ -23,18 +23,18 @@ QUICK_LIMIT_V = 0.03
 def resolutions():
     if OPT.quick:
         return [(0.05, 2.0)]
-    return [(0.05, 10.0), (0.025, 10.0)]
+    return [(0.1, 10.0), (0.05, 10.0), (0.025, 10.0)]
 
 
 def runs():
-    out = [Run("hydrostatic", f"dx{dx:g}", CASE, [f"particles.spacing={dx:g}", f"time.end={T:g}"],
-               dx=dx, T_end=T, variant="W-full") for dx, T in resolutions()]
-    if not OPT.quick:
-        dx, T = resolutions()[0]
-        for lab, w, d in variants()[1:]:
-            out.append(Run("hydrostatic", f"dx{dx:g}-{lab}", CASE,
-                           [f"particles.spacing={dx:g}", f"time.end={T:g}"] + variant_sets(w, d),
-                           dx=dx, T_end=T, variant=lab))
+    out = []
+    for k, (dx, T) in enumerate(resolutions()):
+        sets = [f"particles.spacing={dx:g}", f"time.end={T:g}"]
+        out.append(Run("hydrostatic", f"dx{dx:g}", CASE, sets, dx=dx, T_end=T, variant="W-full"))
+        if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution, cheap first
+            for lab, w, d in variants()[1:]:
+                out.append(Run("hydrostatic", f"dx{dx:g}-{lab}", CASE, sets + variant_sets(w, d),
+                               dx=dx, T_end=T, variant=lab))
     return out
 
 

@@ -1,3 +1,118 @@
-"""Not implemented yet."""
-TITLE = "poiseuille"
-IMPLEMENTED = False
+"""Start-up plane Poiseuille flow (Morris, Fox & Zhu 1997) against the series solution."""
+import math
+
+import numpy as np
+
+from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+
+TITLE = "Start-up plane Poiseuille flow (Morris, Fox & Zhu 1997)"
+IMPLEMENTED = True
+CASE = "cases/poiseuille.toml"
+D, NU, F = 1.0e-3, 1.0e-6, 2.0e-4
+UMAX = F * D * D / (8 * NU)
+TIMES = [0.02, 0.05, 0.1, 1.0]   # s; the slowest mode decays as exp(-pi^2 nu t / d^2): 5e-5 at 1 s
+TARGET = 0.01
+# Fast variant (d/dx = 20): measured steady L2 error 9.0 % (this script, --quick; an odd-even
+# zigzag between particle layers, docs/validation.md). Free-slip walls (no drag) would give a
+# plug flow growing as F t, an error of several hundred per cent at 1 s; the limit is twice the
+# measured value.
+QUICK_LIMIT = 0.18
+
+
+def series(y, t, terms=50):
+    u = F / (2 * NU) * y * (D - y)
+    for n in range(terms):
+        k = 2 * n + 1
+        u -= (4 * F * D * D / (NU * math.pi ** 3 * k ** 3) * np.sin(k * math.pi * y / D)
+              * math.exp(-(k * math.pi) ** 2 * NU * t / (D * D)))
+    return u
+
+
+def resolutions():
+    return [20] if OPT.quick else [20, 40, 80]
+
+
+def runs():
+    out = []
+    for k, n in enumerate(resolutions()):
+        sets = [f"particles.spacing={D / n:.10g}"]
+        out.append(Run("poiseuille", f"n{n}", CASE, sets, n=n, variant="W-full"))
+        if k == 0 and not OPT.quick:
+            for lab, w, d in variants()[1:]:
+                out.append(Run("poiseuille", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
+                               variant=lab))
+    return out
+
+
+def l2(run, t):
+    """Relative L2 error of u over the fluid particles at the frame nearest t, over u_max."""
+    tf, d = run.frame_at(t)
+    y = d["points"][:, 1]
+    u = d["velocity"][:, 0]
+    return math.sqrt(np.mean((u - series(y, tf)) ** 2)) / UMAX, tf, d
+
+
+def analyse(rs, figdir):
+    main = sorted([r for r in rs if r.meta["variant"] == "W-full"], key=lambda r: r.meta["n"])
+    rows, err = [], {}
+    for r in main:
+        s = r.summary()
+        es = [l2(r, t)[0] for t in TIMES]
+        err[r.meta["n"]] = es[-1]
+        rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"])]
+                    + [pct(e) for e in es]
+                    + ["ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
+    ns = [r.meta["n"] for r in main]
+    order_rows = [[f"{a} / {b}", fmt(observed_order(err[a], err[b], b / a))] for a, b in zip(ns, ns[1:])]
+    var_rows = []
+    for r in rs:
+        if r.meta["n"] == ns[0]:
+            s = r.summary()
+            var_rows.append([r.meta["variant"], fmt(r.meta["n"]), pct(l2(r, TIMES[-1])[0]),
+                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                             fmt(s["wall_seconds"], 3)])
+    p = plt()
+    fig, ax = p.subplots(figsize=(7, 4.5))
+    yy = np.linspace(0, D, 200)
+    fin = main[-1]
+    for t in TIMES:
+        _, tf, d = l2(fin, t)
+        l, = ax.plot(series(yy, tf) * 1e6, yy * 1e3, "-", lw=1.5, label=f"series, t = {tf:g} s")
+        ax.plot(d["velocity"][:, 0] * 1e6, d["points"][:, 1] * 1e3, ".", ms=2, color=l.get_color())
+    ax.set_xlabel("u [um/s]")
+    ax.set_ylabel("y [mm]")
+    ax.set_title(f"d/dx = {fin.meta['n']} (dots: particles)", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    figname = "poiseuille" + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    p.close(fig)
+    targets, checks = [], []
+    e = err[ns[-1]]
+    if OPT.quick:
+        checks.append(dict(what="steady L2 error", value=e, limit=QUICK_LIMIT, ok=e < QUICK_LIMIT))
+    else:
+        targets.append(dict(what=f"L2 error of the steady profile (t = 1 s), d/dx = {ns[-1]}",
+                            value=pct(e), target="< 1 %", met=e < TARGET,
+                            note="" if e < TARGET else f"missed by {pct(e - TARGET)} (absolute)"))
+        checks.append(dict(what="steady L2 error", value=e, limit=TARGET, ok=e < TARGET))
+    setup = (f"Channel d = {D * 1e3:g} mm between no-slip walls (`walls.condition = \"no_slip\"`, "
+             f"three layers), periodic in x over 0.5 d, water rho0 = 1000 kg/m3, nu = {NU:g} m2/s, "
+             f"at rest at t = 0 and driven by the body force F = {F:g} m/s2 along x "
+             f"(`physics.gravity`), u_max = F d^2 / (8 nu) = {UMAX:g} m/s; c0 = 100 u_max, no "
+             f"density diffusion (the case file says why). Error: sqrt(mean((u - u_series)^2)) / "
+             f"u_max over the fluid particles at the HDF5 frames nearest t = "
+             f"{', '.join(f'{t:g}' for t in TIMES)} s; series of analytic-benchmarks.md with 50 "
+             f"terms. Case file `{CASE}`.")
+    return dict(setup=setup, figures=[figname],
+                tables=[dict(title="L2 error of the velocity profile / u_max",
+                             columns=["d/dx", "fluid particles", "particles"]
+                             + [f"t = {t:g} s" for t in TIMES] + ["run", "wall time [s]"], rows=rows),
+                        dict(title="Observed order (steady profile)", columns=["d/dx", "order"],
+                             rows=order_rows),
+                        dict(title=f"MLS variants at d/dx = {ns[0]}",
+                             columns=["variant", "d/dx", "steady L2 error", "run", "wall time [s]"],
+                             rows=var_rows)],
+                targets=targets, checks=checks, notes=[],
+                ran=", ".join(f"d/dx = {r.meta['n']} to t = {r.reached():g} s" for r in main))

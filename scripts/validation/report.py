@@ -45,7 +45,7 @@ def write(path, figdir, cases):
          f"written {datetime.date.today().isoformat()} on {platform.machine()} with "
          f"{os.cpu_count()} cores;",
          "- the machine was shared with other work while the runs ran (`nice -n 10`, "
-         f"{OPT.threads} threads, one run at a time): wall times are indicative only;",
+         f"{OPT.threads} OpenMP thread{'s' if OPT.threads != 1 else ''} per run, one run at a time): wall times are indicative only;",
          "- run it all with `scripts/validate`, a subset with `scripts/validate CASE ...`, the coarse "
          "and short variant with `scripts/validate --quick` (the fast ctests); the full variants are "
          "also ctests with the label `validation`: `ctest --preset validation` "
@@ -57,8 +57,10 @@ def write(path, figdir, cases):
         if r is None:
             L.append(f"| {m.TITLE} | {'not implemented yet' if not m.IMPLEMENTED else 'not run'} | | | |")
             continue
-        if not r["targets"]:
-            L.append(f"| {m.TITLE} | {r['ran']} | (no target in {r['mode']} mode) | | |")
+        if not r["targets"]:  # quick mode: the limits that catch a broken solver
+            for ch in r["checks"]:
+                L.append(f"| {m.TITLE} | {r['ran']} | {ch['what']}: limit {ch['limit']} | "
+                         f"{ch['value']:.4g} | {'yes' if ch['ok'] else 'no'} |")
         for t in r["targets"]:
             L.append(f"| {m.TITLE} | {r['ran']} | {t['what']}: {t['target']} | {t['value']} | "
                      f"{'yes' if t['met'] else 'no' + (': ' + t['note'] if t['note'] else '')} |")
@@ -72,6 +74,9 @@ def write(path, figdir, cases):
                   ("Not implemented yet." if not m.IMPLEMENTED else "Not run in this report."), ""]
             continue
         L += ["**Set-up.** " + r["setup"], "", f"**Ran:** {r['ran']} ({r['mode']} mode).", ""]
+        if r.get("skipped"):
+            L += ["**Not run** (over the CPU budget given to this report, `--budget`): "
+                  + "; ".join(r["skipped"]) + ".", ""]
         for f in r["figures"]:
             L += [f"![{c}]({rel_fig}/{f})", ""]
         for t in r["tables"]:

@@ -1,3 +1,137 @@
-"""Not implemented yet."""
-TITLE = "taylorgreen"
-IMPLEMENTED = False
+"""Taylor-Green vortex, periodic, Re = 100 (PySPH's error measures)."""
+import math
+
+import numpy as np
+
+from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+
+TITLE = "Taylor-Green vortex (Re = 100, periodic, perturbed lattice)"
+IMPLEMENTED = True
+CASE = "cases/taylorgreen.toml"
+RE, U = 100.0, 1.0
+B = -8 * math.pi ** 2 / RE
+T_END = 0.5
+TARGET = 0.005
+# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 5.5 % (this script, --quick).
+# Without viscosity the error at 0.2 s would be 1 - e^{0.2 b} = 14.6 %; a broken periodic seam
+# or MLS gradient gives errors of order one. The limit lies between the two.
+QUICK_LIMIT = 0.10
+
+
+def resolutions():
+    return [(25, 0.2)] if OPT.quick else [(50, T_END), (100, T_END), (200, T_END)]
+
+
+def runs():
+    out = []
+    for k, (n, T) in enumerate(resolutions()):
+        sets = [f"particles.spacing={1.0 / n:.10g}", f"time.end={T:g}"]
+        out.append(Run("taylorgreen", f"n{n}", CASE, sets, n=n, T_end=T, variant="W-full"))
+        if k == 0 and not OPT.quick:
+            for lab, w, d in variants()[1:]:
+                out.append(Run("taylorgreen", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
+                               T_end=T, variant=lab))
+    return out
+
+
+def exact_velocity(x, y, t):
+    e = U * math.exp(B * t)
+    return (-e * np.cos(2 * np.pi * x) * np.sin(2 * np.pi * y),
+            e * np.sin(2 * np.pi * x) * np.cos(2 * np.pi * y))
+
+
+def l1(run):
+    """PySPH's l1 = mean(| |u| - |u_e| |) / mean(|u_e|) at the particles, at the end frame."""
+    tf, d = run.frame_at(run.meta["T_end"])
+    x, y = d["points"][:, 0], d["points"][:, 1]
+    ue, ve = exact_velocity(x, y, tf)
+    sp = np.hypot(d["velocity"][:, 0], d["velocity"][:, 1])
+    se = np.hypot(ue, ve)
+    return float(np.mean(np.abs(sp - se)) / np.mean(se)), tf
+
+
+def decay(run):
+    """Decay rate of the largest speed: least-squares slope of ln max|u| over the CSV rows."""
+    c = run.csv()
+    return float(np.polyfit(c["time"], np.log(c["max_speed"]), 1)[0])
+
+
+def analyse(rs, figdir):
+    main = sorted([r for r in rs if r.meta["variant"] == "W-full"], key=lambda r: r.meta["n"])
+    rows, err = [], {}
+    for r in main:
+        s = r.summary()
+        e, tf = l1(r)
+        b = decay(r)
+        err[r.meta["n"]] = (e, abs(b - B) / abs(B))
+        rows.append([f"{r.meta['n']} x {r.meta['n']}", fmt(s["fluid_particles"]), f"{tf:g}", pct(e),
+                     fmt(b, 4), fmt(B, 4), pct(err[r.meta["n"]][1]),
+                     "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
+    ns = [r.meta["n"] for r in main]
+    order_rows = [[f"{a} / {b}", fmt(observed_order(err[a][0], err[b][0], b / a)),
+                   fmt(observed_order(err[a][1], err[b][1], b / a))] for a, b in zip(ns, ns[1:])]
+    var_rows = []
+    for r in rs:
+        if r.meta["n"] == ns[0]:
+            s = r.summary()
+            var_rows.append([r.meta["variant"], f"{r.meta['n']} x {r.meta['n']}", pct(l1(r)[0]),
+                             pct(abs(decay(r) - B) / abs(B)),
+                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                             fmt(s["wall_seconds"], 3)])
+    p = plt()
+    fig, (a1, a2) = p.subplots(1, 2, figsize=(10, 4))
+    tt = np.linspace(0, max(r.meta["T_end"] for r in main), 100)
+    a1.plot(tt, U * np.exp(B * tt), "k-", lw=2, label="exact U e^{bt}")
+    for r in main:
+        c = r.csv()
+        a1.plot(c["time"], c["max_speed"], label=f"{r.meta['n']} x {r.meta['n']}")
+    a1.set_xlabel("t [s]")
+    a1.set_ylabel("max |u| [m/s]")
+    a1.legend(fontsize=8)
+    a1.grid(alpha=0.3)
+    fin = main[-1]
+    tf, d = fin.frame_at(fin.meta["T_end"])
+    x, y = d["points"][:, 0], d["points"][:, 1]
+    ue, ve = exact_velocity(x, y, tf)
+    sc = a2.scatter(x, y, c=np.hypot(d["velocity"][:, 0], d["velocity"][:, 1]) - np.hypot(ue, ve),
+                    s=1, cmap="coolwarm")
+    fig.colorbar(sc, ax=a2, label="|u| - |u_exact| [m/s]")
+    a2.set_aspect("equal")
+    a2.set_title(f"t = {tf:g} s, {fin.meta['n']} x {fin.meta['n']}", fontsize=9)
+    fig.tight_layout()
+    figname = "taylorgreen" + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    p.close(fig)
+    targets, checks = [], []
+    if OPT.quick:
+        e = err[ns[0]][0]
+        checks.append(dict(what="L1 velocity error", value=e, limit=QUICK_LIMIT, ok=e < QUICK_LIMIT))
+    elif 100 in err:
+        e = err[100][0]
+        targets.append(dict(what="L1 velocity error at t = 0.5 s, 100 x 100", value=pct(e),
+                            target="< 0.5 %", met=e < TARGET,
+                            note="" if e < TARGET else f"missed by {pct(e - TARGET)} (absolute)"))
+        checks.append(dict(what="L1 velocity error at 100 x 100", value=e, limit=TARGET, ok=e < TARGET))
+    setup = ("Periodic unit square, U = 1 m/s, rho0 = 1, mu = 0.01 Pa s (Re = 100), c0 = 10 m/s, "
+             "gamma = 7, lattice perturbed by up to 0.1 dx (`particles.perturbation`), exact velocity "
+             "and pressure at the particles from the region's expressions; default stabilised mode "
+             "except the tension clip (off: no free surface). Errors as PySPH's taylor_green.py: "
+             "L1 = mean(| |u| - |u_e| |) / mean(|u_e|) over the particles at the frame t = 0.5 s; decay "
+             "rate: least-squares slope of ln max|u| over the CSV rows (every 5 ms), against "
+             f"b = -8 pi^2 / Re = {B:.4f} 1/s. Case file `{CASE}`.")
+    notes = ["The pairwise artificial viscosity of the stabilised default (alpha = 0.05, on all pairs) "
+             "adds a numerical viscosity of order alpha c0 h / 8 (Monaghan 1992), 8e-4 m2/s at "
+             "100 x 100 against nu = 0.01 m2/s: part of the excess decay is this model term, not "
+             "the MLS discretisation."]
+    return dict(setup=setup, figures=[figname],
+                tables=[dict(title="Errors",
+                             columns=["lattice", "particles", "frame t [s]", "L1 velocity error",
+                                      "decay rate [1/s]", "exact", "decay rate error", "run",
+                                      "wall time [s]"], rows=rows),
+                        dict(title="Observed order", columns=["lattice", "L1 error", "decay rate error"],
+                             rows=order_rows),
+                        dict(title=f"MLS variants at {ns[0]} x {ns[0]}",
+                             columns=["variant", "lattice", "L1 velocity error", "decay rate error",
+                                      "run", "wall time [s]"], rows=var_rows)],
+                targets=targets, checks=checks, notes=notes,
+                ran=", ".join(f"{r.meta['n']} x {r.meta['n']} to t = {r.reached():g} s" for r in main))

@@ -794,7 +794,8 @@ bool as_expression(Ctx& c, const toml::node& n, const std::string& key, std::str
     try {
         detail::Expression e(str->get(), c.dim == 3 ? 3 : 2);
     } catch (const std::invalid_argument& e) {
-        c.error(n, key, fmt::format("invalid expression: {}; the variables are {}", e.what(), vars));
+        c.error(n, key,
+                fmt::format("invalid expression: {}; the variables are {}", e.what(), vars));
         return false;
     }
     out = str->get();
@@ -874,10 +875,9 @@ void read_particles(Ctx& c, const toml::table& root, CaseSpec& s) {
     if (!t)
         return;
     const std::string p = "particles";
-    check_keys(
-        c, *t, p,
-        {"spacing", "kernel", "h_over_dx", "mls_weighting", "mls_derivative", "mls_max_condition",
-         "perturbation"});
+    check_keys(c, *t, p,
+               {"spacing", "kernel", "h_over_dx", "mls_weighting", "mls_derivative",
+                "mls_max_condition", "perturbation"});
     read_number(c, *t, p, "spacing", s.spacing, positive, true);
     read_enum<KernelType>(c, *t, p, "kernel", s.kernel,
                           {{"cubic_spline", KernelType::CubicSpline},

@@ -526,8 +526,7 @@ Scene<Dim> build_scene(const CaseSpec& spec) {
             std::optional<detail::Expression> p_expr;
             if (!rs.pressure.empty())
                 p_expr.emplace(rs.pressure, Dim);
-            const TaitEos eos(rho0, fl.eos.bulk_modulus, fl.eos.gamma,
-                              fl.eos.background_pressure);
+            const TaitEos eos(rho0, fl.eos.bulk_modulus, fl.eos.gamma, fl.eos.background_pressure);
             Index in_region = 0;
             for_each_lattice_point<Dim>(s.lattice, reg.bbox, [&](const Vec<Dim>& x) {
                 const Vec<Dim> xp = x + s.delta;

@@ -1,0 +1,18 @@
+# The validation cases of scripts/validate (docs/validation.md), each as two ctests:
+#  - validation_quick.CASE (default suite): the coarse, short variant, with limits that catch a
+#    broken solver (each case's module in scripts/validation/ says how they were set);
+#  - validation.CASE (label "validation", excluded from the default presets): the full variant
+#    against its target; run with `ctest --preset validation` or `scripts/validate --check`.
+# Both rerun their cases (--force) so that a rebuilt solver is never checked on old output.
+set(VALIDATE ${PROJECT_SOURCE_DIR}/scripts/validate)
+set(RUN $<TARGET_FILE:mlsph-run>)
+foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseuille)
+  add_test(NAME validation_quick.${c}
+    COMMAND /usr/bin/python3 ${VALIDATE} ${c} --quick --check --force --no-report
+      --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/quick)
+  set_tests_properties(validation_quick.${c} PROPERTIES LABELS "case" TIMEOUT 600)
+  add_test(NAME validation.${c}
+    COMMAND /usr/bin/python3 ${VALIDATE} ${c} --check --force --no-report
+      --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/full)
+  set_tests_properties(validation.${c} PROPERTIES LABELS "validation" TIMEOUT 86400)
+endforeach()

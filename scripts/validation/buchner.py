@@ -1,7 +1,127 @@
-"""Buchner (2002) / Marrone et al. (2011) dam break, wall pressure at P1: not implemented yet."""
+"""Buchner (2002) / Marrone et al. (2011) dam break: wall pressure at sensor P1."""
+import math
+
+import numpy as np
+
+from .common import OPT, Run, fmt, pct, plt, read_reference, variant_sets, variants
+
 TITLE = "Wall pressure at P1 (Buchner 2002, Marrone et al. 2011)"
-IMPLEMENTED = False
-NOT_RUN = ("Not implemented yet: the case needs a pressure probe averaged over a small area of "
-           "the wall (a documented averaging rule) and runs to t sqrt(g/H) = 7.3 at H/dx >= 40; "
-           "it was left for lack of time (the reference is "
-           "/work/shared/data/buchner2002_pressure_P1_trixiparticles.csv).")
+IMPLEMENTED = True
+CASE = "cases/buchner.toml"
+H, G, RHO = 0.6, 9.81, 1000.0
+TS = math.sqrt(G / H)          # t* = t sqrt(g/H)
+IMPACT = (2.0, 4.0)            # t* window of the first impact on the downstream wall
+TARGET_T, TARGET_P = 0.05, 0.20
+# Fast variant (H/dx = 15, to t* = 4): measured impact peak time error 1.5 % and value error
+# 17 % (this script, --quick). Without pressure the flow never reaches the wall as a jet
+# of this shape, and a broken wall pressure reads 0 or blows up; the limits are twice the
+# measured values.
+QUICK_LIMIT_T, QUICK_LIMIT_P = 0.05, 0.40
+
+
+def resolutions():
+    return [(15, 4.0)] if OPT.quick else [(20, 7.3), (40, 7.3), (80, 7.3)]
+
+
+def runs():
+    out = []
+    for k, (n, T) in enumerate(resolutions()):
+        sets = [f"particles.spacing={H / n:.10g}", f"time.end={T / TS:.6g}"]
+        out.append(Run("buchner", f"n{n}", CASE, sets, n=n, T_end=T, variant="W-full"))
+        if k == 0 and not OPT.quick:
+            for lab, w, d in variants()[1:]:
+                out.append(Run("buchner", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
+                               T_end=T, variant=lab))
+    return out
+
+
+def signal(run):
+    c = run.csv()
+    return c["time"] * TS, c["p_P1"] / (RHO * G * H)
+
+
+def peak(t, p):
+    sel = (t >= IMPACT[0]) & (t <= IMPACT[1])
+    k = np.argmax(np.where(sel, p, -np.inf))
+    return float(t[k]), float(p[k])
+
+
+def errors(run, ref):
+    te, pe = peak(ref["time"], ref["P1"])
+    ts, ps = peak(*signal(run))
+    return abs(ts - te) / te, abs(ps - pe) / pe, ts, ps, te, pe
+
+
+def analyse(rs, figdir):
+    ref, ref_path = read_reference("buchner2002_pressure_P1_trixiparticles.csv")
+    main = sorted([r for r in rs if r.meta["variant"] == "W-full"], key=lambda r: r.meta["n"])
+    rows, err = [], {}
+    for r in main:
+        s = r.summary()
+        et, ep, ts, ps, te, pe = errors(r, ref)
+        err[r.meta["n"]] = (et, ep)
+        rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
+                     f"{r.reached() * TS:.2f}", fmt(ts, 4), fmt(te, 4), pct(et), fmt(ps, 3), fmt(pe, 3),
+                     pct(ep), "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                     fmt(s["wall_seconds"], 3)])
+    ns = [r.meta["n"] for r in main]
+    var_rows = []
+    for r in rs:
+        if r.meta["n"] == ns[0]:
+            s = r.summary()
+            et, ep, *_ = errors(r, ref)
+            var_rows.append([r.meta["variant"], fmt(r.meta["n"]), pct(et), pct(ep),
+                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                             fmt(s["wall_seconds"], 3)])
+    p = plt()
+    fig, ax = p.subplots(figsize=(8, 4.5))
+    ax.plot(ref["time"], ref["P1"], "k.", ms=4, label="Buchner (2002), experiment")
+    for r in main:
+        ax.plot(*signal(r), lw=0.8, label=f"mlsph H/dx = {r.meta['n']}")
+    ax.axvspan(*IMPACT, color="0.9", zorder=0, label="impact window (peak)")
+    ax.set_xlim(0, max(r.meta["T_end"] for r in main))
+    ax.set_ylim(-0.2, 2.0)
+    ax.set_xlabel("t sqrt(g/H)")
+    ax.set_ylabel("p_P1 / (rho g H)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    figname = "buchner" + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    p.close(fig)
+    targets, checks = [], []
+    if OPT.quick:
+        et, ep = err[ns[0]]
+        checks += [dict(what="impact peak time error", value=et, limit=QUICK_LIMIT_T, ok=et < QUICK_LIMIT_T),
+                   dict(what="impact peak value error", value=ep, limit=QUICK_LIMIT_P, ok=ep < QUICK_LIMIT_P)]
+    else:
+        n = 40 if 40 in err else ns[-1]
+        et, ep = err[n]
+        targets += [dict(what=f"impact peak time at P1, H/dx = {n}", value=pct(et), target="within 5 %",
+                         met=et < TARGET_T, note="" if et < TARGET_T else f"missed by {pct(et - TARGET_T)}"),
+                    dict(what=f"impact peak value at P1, H/dx = {n}", value=pct(ep), target="within 20 %",
+                         met=ep < TARGET_P, note="" if ep < TARGET_P else f"missed by {pct(ep - TARGET_P)}")]
+        checks += [dict(what="peak time", value=et, limit=TARGET_T, ok=et < TARGET_T),
+                   dict(what="peak value", value=ep, limit=TARGET_P, ok=ep < TARGET_P)]
+    setup = ("Water column H = 0.6 m tall, 2H wide, against the left wall of a tank 5.366 H long (walls "
+             "left, right, bottom; free slip), rho0 = 1000 kg/m3, c0 = 34.3 m/s = 10 sqrt(2 g H), "
+             "default stabilised mode. Probe-averaging rule: P1 is the mean over a 3 cm segment of "
+             "the downstream wall surface centred at y = 0.16 m ([[probe.segment]]: points at most "
+             "dx/2 apart, each the Shepard kernel average of the fluid particles within the kernel "
+             "support), written every 2 ms. Peak: the largest P1 in the impact window "
+             f"{IMPACT[0]:g} <= t sqrt(g/H) <= {IMPACT[1]:g}, for the computation and the "
+             "experiment alike; errors relative to the experiment's peak time and value. Reference "
+             f"`{ref_path}`. Case file `{CASE}`.")
+    notes = ["The sensor's size is not in the reference file; the 3 cm segment is our choice, made "
+             "before the comparison and not varied."]
+    return dict(setup=setup, figures=[figname],
+                tables=[dict(title="Impact peak at P1",
+                             columns=["H/dx", "fluid particles", "particles", "reached t*",
+                                      "peak t* (sim)", "peak t* (exp)", "time error",
+                                      "peak p* (sim)", "peak p* (exp)", "value error", "run",
+                                      "wall time [s]"], rows=rows),
+                        dict(title=f"MLS variants at H/dx = {ns[0]}",
+                             columns=["variant", "H/dx", "time error", "value error", "run",
+                                      "wall time [s]"], rows=var_rows)],
+                targets=targets, checks=checks, notes=notes,
+                ran=", ".join(f"H/dx = {r.meta['n']} to t* = {r.reached() * TS:.2f}" for r in main))

@@ -19,10 +19,11 @@ QUICK_LIMIT_KO = 0.10
 
 
 def resolutions():
-    # (a/dx, end T); the finest only to T = 3 when CPU is short (the report says which ran)
+    # (a/dx, end T): the coarsest runs on to T = 8, past the impact on the far wall (T ~ 3.3);
+    # the finer ones stop at T = 3, the end of the comparison, to save CPU
     if OPT.quick:
         return [(12.5, 3.0)]
-    return [(25, 8.0), (50, 8.0), (100, 3.0)]
+    return [(25, 8.0), (50, 3.0), (100, 3.0)]
 
 
 def runs():

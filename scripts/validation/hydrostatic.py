@@ -62,6 +62,17 @@ def speed_error(run, after=0.0):
     return float(np.max(c["max_speed"][c["time"] >= after - 1e-9])) / math.sqrt(G * H)
 
 
+def wall_probe_error(run):
+    """The wall sensor (left wall, 0.1 <= y <= 0.3 m) against rho g (H - 0.2), averaged over
+    the CSV rows after SETTLE, relative to that value."""
+    c = run.csv()
+    if "p_wall" not in c:
+        return float("nan")
+    sel = c["time"] >= SETTLE - 1e-9
+    exact = RHO * G * (H - 0.2)
+    return abs(float(np.mean(c["p_wall"][sel])) - exact) / exact
+
+
 def analyse(rs, figdir):
     main = [r for r in rs if r.meta["variant"] == "W-full"]
     rows, res = [], {}
@@ -72,7 +83,7 @@ def analyse(rs, figdir):
         res[r.meta["dx"]] = (ep, ev)
         rows.append([fmt(r.meta["dx"]), fmt(H / r.meta["dx"]), fmt(s["fluid_particles"]),
                      fmt(s["particles"]), f"{r.reached():g}", pct(ep), fmt(at), pct(ev),
-                     pct(speed_error(r, SETTLE)), fmt(s["wall_seconds"], 3)])
+                     pct(speed_error(r, SETTLE)), pct(wall_probe_error(r)), fmt(s["wall_seconds"], 3)])
     order_rows = []
     dxs = sorted(res, reverse=True)
     for a, b in zip(dxs, dxs[1:]):
@@ -120,6 +131,11 @@ def analyse(rs, figdir):
         checks.append(dict(what="L2 pressure error", value=ep, limit=QUICK_LIMIT_P, ok=ep < QUICK_LIMIT_P))
         checks.append(dict(what="max spurious speed / sqrt(gH)", value=ev, limit=QUICK_LIMIT_V,
                            ok=ev < QUICK_LIMIT_V))
+        ew = wall_probe_error(main[0])
+        # The sensor averages a linear profile, so it must read its centre value to about the
+        # L2 error of the profile itself.
+        checks.append(dict(what="wall sensor vs rho g (H - 0.2)", value=ew, limit=QUICK_LIMIT_P,
+                           ok=ew < QUICK_LIMIT_P))
     else:
         targets.append(dict(what=f"L2 pressure error after t = {SETTLE:g} s (worst frame), dx = {fine:g}",
                             value=pct(ep), target="< 1 %", met=ep < TARGET_P,
@@ -138,12 +154,15 @@ def analyse(rs, figdir):
              f"frame is reported. Spurious speed: the largest particle speed in any CSV row "
              f"(every 0.01 s) over the whole run, divided by sqrt(gH) (the target's measure: it "
              f"includes the start-up transient of the first 0.5 s), and the same after the "
-             f"settling time. Case file `{CASE}`.")
+             f"settling time. Wall sensor: the [[probe.segment]] on the left wall over "
+             f"0.1 <= y <= 0.3 m (the averaging rule of the Buchner case), its CSV mean after the "
+             f"settling time against rho0 g (H - 0.2 m). Case file `{CASE}`.")
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Pressure and spurious speed",
                              columns=["dx [m]", "H/dx", "fluid particles", "particles", "reached t [s]",
                                       "L2 pressure error", "worst at t [s]", "max speed / sqrt(gH)",
-                                      f"same, t >= {SETTLE:g} s", "wall time [s]"], rows=rows),
+                                      f"same, t >= {SETTLE:g} s", "wall sensor error",
+                                      "wall time [s]"], rows=rows),
                         dict(title="Observed order", columns=["dx", "pressure error", "speed"],
                              rows=order_rows),
                         dict(title=f"MLS variants at dx = {dxs[0]:g} m",

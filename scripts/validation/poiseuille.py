@@ -52,6 +52,18 @@ def l2(run, t):
     return math.sqrt(np.mean((u - series(y, tf)) ** 2)) / UMAX, tf, d
 
 
+def zigzag(run, t):
+    """Odd-even amplitude of the layer-averaged profile: mean |u_k - (u_{k-1} + u_{k+1}) / 2|
+    over the particle layers, over u_max (the exact profile's own second difference is
+    F dx^2 / (2 nu), 0.5 % of u_max or less at d/dx >= 20)."""
+    _, d = run.frame_at(t)
+    dx = D / run.meta["n"]
+    k = np.floor(d["points"][:, 1] / dx).astype(int)
+    n = run.meta["n"]
+    u = np.array([np.mean(d["velocity"][k == j, 0]) for j in range(n)])
+    return float(np.mean(np.abs(u[1:-1] - 0.5 * (u[:-2] + u[2:])))) / UMAX
+
+
 def analyse(rs, figdir):
     main = sorted([r for r in rs if r.meta["variant"] == "W-full"], key=lambda r: r.meta["n"])
     rows, err = [], {}
@@ -61,7 +73,8 @@ def analyse(rs, figdir):
         err[r.meta["n"]] = es[-1]
         rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"])]
                     + [pct(e) for e in es]
-                    + ["ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
+                    + [pct(zigzag(r, TIMES[-1])),
+                       "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
     ns = [r.meta["n"] for r in main]
     order_rows = [[f"{a} / {b}", fmt(observed_order(err[a], err[b], b / a))] for a, b in zip(ns, ns[1:])]
     var_rows = []
@@ -108,11 +121,22 @@ def analyse(rs, figdir):
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="L2 error of the velocity profile / u_max",
                              columns=["d/dx", "fluid particles", "particles"]
-                             + [f"t = {t:g} s" for t in TIMES] + ["run", "wall time [s]"], rows=rows),
+                             + [f"t = {t:g} s" for t in TIMES] + ["odd-even amplitude (steady)", "run",
+                                                                  "wall time [s]"], rows=rows),
                         dict(title="Observed order (steady profile)", columns=["d/dx", "order"],
                              rows=order_rows),
                         dict(title=f"MLS variants at d/dx = {ns[0]}",
                              columns=["variant", "d/dx", "steady L2 error", "run", "wall time [s]"],
                              rows=var_rows)],
-                targets=targets, checks=checks, notes=[],
+                targets=targets, checks=checks, notes=[
+                    "Where the profile departs from the series it does so as an odd-even zigzag "
+                    "between particle layers (column 'odd-even amplitude'). This is a limit of the "
+                    "model, not of the wall condition: the viscous force is the nodal quadrature "
+                    "of the MLS gradient of a stress that is itself an MLS gradient (eqs. (9), (11)), "
+                    "and on a regular lattice the symmetric MLS gradient of the 2 dx mode "
+                    "(-1)^k is zero, so that mode feels no viscosity. The pairwise artificial "
+                    "viscosity would damp it, but it scales with c0 h and is negligible here. A "
+                    "cure is a solver change inside the rate loop (a pairwise Laplacian viscous "
+                    "term, Morris et al. 1997 eq. (29), in place of or added to the nested MLS "
+                    "gradients); it is described here, not made (docs/validation.md)."],
                 ran=", ".join(f"d/dx = {r.meta['n']} to t = {r.reached():g} s" for r in main))

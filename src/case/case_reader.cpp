@@ -1143,7 +1143,7 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
     const toml::table* t = read_table(c, root, "", "probe", false);
     if (!t)
         return;
-    check_keys(c, *t, "probe", {"point", "line"});
+    check_keys(c, *t, "probe", {"point", "line", "segment"});
     std::map<std::string, std::string> names; // probe name -> key of its first use
     auto check_name = [&](const toml::table& pt, const std::string& p, std::string& name) {
         if (!read_string(c, pt, p, "name", name, true, true))
@@ -1175,6 +1175,20 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
             if (ok_a && ok_b && probe.start == probe.end)
                 c.error(*pt.get("end"), join_path(p, "end"), "a line probe needs start != end");
             s.line_probes.push_back(std::move(probe));
+        }
+    if (const toml::array* segs = read_table_array(c, *t, "probe", "segment"))
+        for (std::size_t i = 0; i < segs->size(); ++i) {
+            const toml::table& pt = *(*segs)[i].as_table();
+            const std::string p = index_path("probe.segment", i);
+            check_keys(c, pt, p, {"name", "start", "end"});
+            SegmentProbeSpec probe;
+            check_name(pt, p, probe.name);
+            const bool ok_a = read_vector(c, pt, p, "start", probe.start, true);
+            const bool ok_b = read_vector(c, pt, p, "end", probe.end, true);
+            if (ok_a && ok_b && probe.start == probe.end)
+                c.error(*pt.get("end"), join_path(p, "end"),
+                        "a segment probe needs start != end (use [[probe.point]] for a point)");
+            s.segment_probes.push_back(std::move(probe));
         }
 }
 

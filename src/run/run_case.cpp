@@ -244,6 +244,8 @@ private:
         }
         for (const auto& l : spec_.line_probes)
             cols.push_back("height_" + l.name);
+        for (const auto& sp : spec_.segment_probes)
+            cols.push_back("p_" + sp.name);
         cols.push_back("mls_fallbacks");
         cols.push_back("wall_corrections");
         csv_ = std::make_unique<CsvTimeSeries>(dir / (spec_.name + "_globals.csv"), cols);
@@ -351,12 +353,9 @@ private:
         }
         const Kernel& W = sim.kernel();
         const Real R = W.support_radius();
-        for (const auto& pr : spec_.point_probes) {
-            // Kernel-weighted (Shepard) average of the fluid particles around the probe: a probe
-            // on a wall sees only the fluid side; a dry probe reads 0.
-            Vec<Dim> x;
-            for (int k = 0; k < Dim; ++k)
-                x[k] = pr.position[k];
+        // Kernel-weighted (Shepard) average of the fluid particles around x: a probe on a wall
+        // sees only the fluid side; a dry probe reads 0.
+        auto sample = [&](const Vec<Dim>& x, Real& p, Vec<Dim>& v) {
             Real sw = 0, sp = 0;
             Vec<Dim> sv = Vec<Dim>::Zero();
             for (Index i = 0; i < ps.size(); ++i) {
@@ -370,9 +369,19 @@ private:
                 sp += w * ps.pressure[i];
                 sv += w * ps.velocity[i];
             }
-            row.push_back(sw > 0 ? sp / sw : 0.0);
+            p = sw > 0 ? sp / sw : 0.0;
+            v = sw > 0 ? Vec<Dim>(sv / sw) : Vec<Dim>::Zero();
+        };
+        for (const auto& pr : spec_.point_probes) {
+            Vec<Dim> x;
             for (int k = 0; k < Dim; ++k)
-                row.push_back(sw > 0 ? sv[k] / sw : 0.0);
+                x[k] = pr.position[k];
+            Real p;
+            Vec<Dim> v;
+            sample(x, p, v);
+            row.push_back(p);
+            for (int k = 0; k < Dim; ++k)
+                row.push_back(v[k]);
         }
         for (const auto& lp : spec_.line_probes) {
             Vec<Dim> a, b;
@@ -395,6 +404,24 @@ private:
                     height = std::max(height, s + 0.5 * spec_.spacing);
             }
             row.push_back(std::min(height, L));
+        }
+        for (const auto& sp : spec_.segment_probes) {
+            // A sensor face: the mean of the point value at points at most dx/2 apart along the
+            // segment, ends included (a dry point counts as 0, as a dry sensor reads 0).
+            Vec<Dim> a, b;
+            for (int k = 0; k < Dim; ++k) {
+                a[k] = sp.start[k];
+                b[k] = sp.end[k];
+            }
+            const int n = 1 + static_cast<int>(std::ceil((b - a).norm() / (0.5 * spec_.spacing)));
+            Real sum = 0.0;
+            for (int m = 0; m <= n; ++m) {
+                Real p;
+                Vec<Dim> v;
+                sample(a + (b - a) * (static_cast<Real>(m) / n), p, v);
+                sum += p;
+            }
+            row.push_back(sum / (n + 1));
         }
         row.push_back(static_cast<double>(sim.fallbacks()));
         row.push_back(static_cast<double>(sim.wall_corrections()));

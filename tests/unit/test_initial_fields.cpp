@@ -6,7 +6,8 @@
 //  - a periodic domain in the solver: the MLS divergence of a periodic field is as accurate at
 //    the seam as inside (a missing periodic image would make the seam stencil one-sided);
 //  - no-slip walls: a uniform stream along a wall is dragged in the first fluid layer, while a
-//    free-slip wall leaves it exactly uniform.
+//    free-slip wall leaves it exactly uniform;
+//  - segment probes (a pressure sensor's face) are read, with names unique over all probes.
 #include "mlsph/case/case_error.hpp"
 #include "mlsph/case/case_reader.hpp"
 #include "mlsph/geometry/scene.hpp"
@@ -241,4 +242,21 @@ end = 1
     EXPECT_LT(ns_hi, 0.9);
     EXPECT_GT(ns_lo, 0.0);
     EXPECT_NEAR(ns_hi - ns_lo, 0.0, 1e-9); // uniform along the periodic direction
+}
+
+TEST(SegmentProbe, IsReadWithItsEnds) {
+    std::string text = drop_case + R"toml(
+[[probe.segment]]
+name = "P1"
+start = [1.0, 0.1]
+end = [1.0, 0.2]
+)toml";
+    const CaseSpec spec = parse_case(text, "drop.toml");
+    ASSERT_EQ(spec.segment_probes.size(), 1u);
+    EXPECT_EQ(spec.segment_probes[0].name, "P1");
+    EXPECT_EQ(spec.segment_probes[0].start[1], 0.1);
+    EXPECT_EQ(spec.segment_probes[0].end[1], 0.2);
+    // Probe names are unique over every kind of probe.
+    text += "\n[[probe.point]]\nname = \"P1\"\nposition = [0, 0]\n";
+    EXPECT_THROW((void)parse_case(text, "drop.toml"), CaseError);
 }

@@ -128,6 +128,14 @@ struct LineProbeSpec {
     std::array<double, 3> end{0, 0, 0};
 };
 
+struct SegmentProbeSpec {
+    /// Pressure averaged over the segment start->end (a pressure sensor's face on a wall): the
+    /// mean of the point-probe value at points spaced at most dx/2 apart, ends included.
+    std::string name;
+    std::array<double, 3> start{0, 0, 0};
+    std::array<double, 3> end{0, 0, 0};
+};
+
 struct CaseSpec {
     std::string source_file; ///< path of the case file as given
     std::string name;
@@ -156,6 +164,7 @@ struct CaseSpec {
     OutputSpec output;
     std::vector<PointProbeSpec> point_probes;
     std::vector<LineProbeSpec> line_probes;
+    std::vector<SegmentProbeSpec> segment_probes;
     double max_memory_gib = 16.0; ///< a case needing more (estimated) is refused
 };
 

@@ -6,6 +6,7 @@ same command is reused unless --force is given, so a subset or a report can be r
 """
 import csv
 import glob
+import hashlib
 import json
 import math
 import os
@@ -70,7 +71,11 @@ class Run:
     def done(self):
         try:
             with open(os.path.join(self.dir, "command.json")) as f:
-                same = json.load(f) == self.key()
+                old = json.load(f)
+            key = self.key()
+            if "case_sha1" not in old:  # recorded before the case file's hash was kept
+                key.pop("case_sha1")
+            same = old == key
             with open(self.summary_path()) as f:
                 return same and json.load(f)["exit_code"] in (0, 3)
         except (OSError, ValueError, KeyError):
@@ -78,7 +83,10 @@ class Run:
 
     def key(self):
         # Threads and the binary path do not change the result (same bits on 1 and N threads).
-        return {"case_file": self.case_file, "sets": self.sets}
+        # The case file's content counts too: an edited case file is a different run.
+        with open(os.path.join(ROOT, self.case_file), "rb") as f:
+            sha = hashlib.sha1(f.read()).hexdigest()
+        return {"case_file": self.case_file, "sets": self.sets, "case_sha1": sha}
 
     def execute(self):
         if self.done() and not OPT.force:

@@ -97,6 +97,9 @@ class Run:
             if os.path.isfile(f):
                 os.remove(f)
         cmd = self.command()
+        # Written first: a run whose parent dies still counts once its summary is written.
+        with open(os.path.join(self.dir, "command.json"), "w") as f:
+            json.dump(self.key(), f)
         if OPT.nice:
             cmd = ["nice", "-n", str(OPT.nice)] + cmd
         log(f"{self.case}/{self.label}: {' '.join(shlex.quote(c) for c in cmd)}")
@@ -108,8 +111,6 @@ class Run:
             with open(os.path.join(self.dir, "run.log")) as lf:
                 sys.stderr.write(lf.read()[-3000:])
             raise RuntimeError(f"{self.case}/{self.label}: mlsph-run failed with exit code {rc}")
-        with open(os.path.join(self.dir, "command.json"), "w") as f:
-            json.dump(self.key(), f)
 
     def cost(self):
         """Estimated particle-steps of the run, from mlsph-run --dry-run (particles of every

@@ -6,7 +6,7 @@ from .common import OPT, Run, fmt, observed_order, plt, variant_sets, variants
 TITLE = "Two-fluid dam break: fronts and the time they meet (convergence)"
 IMPLEMENTED = True
 CASE = "cases/dambreak2fluid.toml"
-T_END = 0.6   # s: the fronts meet near 0.35 s
+T_END = 0.45  # s: the fronts meet near 0.37 s
 # Fast variant (dx = 0.08 m): measured meeting time 0.369 s (this script, --quick). Without a
 # pressure gradient the columns fall without spreading and never meet (nan), a wrong sign of
 # (9) blows them apart at once; the limit is the measured value +- 10 %.

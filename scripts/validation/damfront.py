@@ -140,6 +140,13 @@ def analyse(rs, figdir):
         d = np.interp(ko["T"][sel], T, Z) - ko["Z"][sel]
         sign.append(f"a/dx = {r.meta['adx']:g}: mean Z_sim - Z_exp = {np.mean(d):+.3f} (K&O)")
     notes.append("Sign of the difference (positive: the computed front leads): " + "; ".join(sign) + ".")
+    byvar = {r.meta["variant"]: front(r) for r in rs if r.meta["adx"] == res[0]}
+    if "W-full" in byvar and "WV-full" in byvar:
+        Tg = np.linspace(0.2, T_CMP, 200)
+        dz = np.max(np.abs(np.interp(Tg, *byvar["W-full"]) - np.interp(Tg, *byvar["WV-full"])))
+        notes.append(f"W and W_V (full derivative) fronts differ by at most {dz:.2e} a over T <= 3: "
+                     "the weightings differ only through V_j = m_j / rho_j, which varies by the "
+                     "weak compression (about 1 % at Mach 0.1).")
     notes.append("The experimental fronts start late: the gate is lifted in a finite time in both "
                  "experiments, while the computation releases the column at once. This is a "
                  "limit of the comparison, not fitted away (no time shift).")

@@ -31,6 +31,10 @@ def runs():
             for lab, w, d in variants()[1:]:
                 out.append(Run("taylorgreen", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
                                T_end=T, variant=lab))
+            # Sensitivity, not a tuning: the same case with a positive absolute pressure
+            # everywhere (background 1 Pa, twice the largest |p| of the vortex).
+            out.append(Run("taylorgreen", f"n{n}-pb1", CASE, sets + ["fluid[0].background_pressure=1"],
+                           n=n, T_end=T, variant="W-full, background 1 Pa"))
     return out
 
 
@@ -73,9 +77,11 @@ def analyse(rs, figdir):
     var_rows = []
     for r in rs:
         if r.meta["n"] == ns[0]:
+            c = r.csv()
+            ke = c["kinetic_energy"][-1] / c["kinetic_energy"][0] / math.exp(2 * B * c["time"][-1])
             s = r.summary()
             var_rows.append([r.meta["variant"], f"{r.meta['n']} x {r.meta['n']}", pct(l1(r)[0]),
-                             pct(abs(decay(r) - B) / abs(B)),
+                             pct(abs(decay(r) - B) / abs(B)), fmt(ke, 3),
                              "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
                              fmt(s["wall_seconds"], 3)])
     p = plt()
@@ -119,7 +125,12 @@ def analyse(rs, figdir):
              "L1 = mean(| |u| - |u_e| |) / mean(|u_e|) over the particles at the frame t = 0.5 s; decay "
              "rate: least-squares slope of ln max|u| over the CSV rows (every 5 ms), against "
              f"b = -8 pi^2 / Re = {B:.4f} 1/s. Case file `{CASE}`.")
-    notes = ["The pairwise artificial viscosity of the stabilised default (alpha = 0.05, on all pairs) "
+    notes = ["Without a background pressure the absolute pressure is negative in half the box; "
+             "the largest particle speed then shows isolated spikes (figure, left), which spoil the "
+             "decay-rate fit of max|u|, while the kinetic energy (column KE) is hardly affected. "
+             "The row 'background 1 Pa' is the same case with the pressure positive everywhere, "
+             "run as a sensitivity check; the main rows keep the case file as it is.",
+             "The pairwise artificial viscosity of the stabilised default (alpha = 0.05, on all pairs) "
              "adds a numerical viscosity of order alpha c0 h / 8 (Monaghan 1992), 8e-4 m2/s at "
              "100 x 100 against nu = 0.01 m2/s: part of the excess decay is this model term, not "
              "the MLS discretisation."]
@@ -132,6 +143,6 @@ def analyse(rs, figdir):
                              rows=order_rows),
                         dict(title=f"MLS variants at {ns[0]} x {ns[0]}",
                              columns=["variant", "lattice", "L1 velocity error", "decay rate error",
-                                      "run", "wall time [s]"], rows=var_rows)],
+                                      "KE(t_end) / exact", "run", "wall time [s]"], rows=var_rows)],
                 targets=targets, checks=checks, notes=notes,
                 ran=", ".join(f"{r.meta['n']} x {r.meta['n']} to t = {r.reached():g} s" for r in main))

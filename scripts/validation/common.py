@@ -72,6 +72,7 @@ class Run:
         try:
             with open(os.path.join(self.dir, "command.json")) as f:
                 old = json.load(f)
+            old.pop("commit", None)
             key = self.key()
             if "case_sha1" not in old:  # recorded before the case file's hash was kept
                 key.pop("case_sha1")
@@ -98,8 +99,14 @@ class Run:
                 os.remove(f)
         cmd = self.command()
         # Written first: a run whose parent dies still counts once its summary is written.
+        rec = dict(self.key())
+        try:  # which source the run came from (not part of its identity); for the report
+            rec["commit"] = subprocess.check_output(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                                                    text=True).strip()
+        except (OSError, subprocess.CalledProcessError):
+            pass
         with open(os.path.join(self.dir, "command.json"), "w") as f:
-            json.dump(self.key(), f)
+            json.dump(rec, f)
         if OPT.nice:
             cmd = ["nice", "-n", str(OPT.nice)] + cmd
         log(f"{self.case}/{self.label}: {' '.join(shlex.quote(c) for c in cmd)}")

@@ -157,6 +157,25 @@ def analyse(rs, figdir):
              f"settling time. Wall sensor: the [[probe.segment]] on the left wall over "
              f"0.1 <= y <= 0.3 m (the averaging rule of the Buchner case), its CSV mean after the "
              f"settling time against rho0 g (H - 0.2 m). Case file `{CASE}`.")
+    notes = []
+    for r in main:
+        c = r.csv()
+        v = c["max_speed"] / math.sqrt(G * H)
+        late = (c["time"] >= SETTLE) & (v > TARGET_V)
+        ke = c["kinetic_energy"]
+        k2 = np.argmin(np.abs(c["time"] - 2.0))
+        first = f"first exceeds 0.5 % of sqrt(gH) after the settling time at t = {c['time'][late][0]:.2f} s" \
+            if late.any() else "stays below 0.5 % of sqrt(gH) after the settling time"
+        notes.append(f"dx = {r.meta['dx']:g} m: the largest speed {first}; the kinetic energy goes "
+                     f"from {ke[k2]:.3g} J/m at t = 2 s to {np.max(ke[k2:]):.3g} J/m (largest "
+                     f"later value) and {ke[-1]:.3g} J/m at the end.")
+    if any("first exceeds" in n for n in notes):
+        notes.append("Where the kinetic energy grows after the start-up transient has decayed, the "
+                     "column is not at rest but unstable: some mode that the stabilised scheme's "
+                     "dissipation does not damp grows (the mode was not identified here; "
+                     "docs/formulation.md, Sec. 7, explains why an undamped mode grows under the "
+                     "explicit midpoint rule, by 1 + (omega dt)^4 / 8 per step). This is a limit "
+                     "of the model as it stands, not of the comparison.")
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Pressure and spurious speed",
                              columns=["dx [m]", "H/dx", "fluid particles", "particles", "reached t [s]",
@@ -168,6 +187,6 @@ def analyse(rs, figdir):
                         dict(title=f"MLS variants at dx = {dxs[0]:g} m",
                              columns=["variant", "dx [m]", "L2 pressure error", "max speed / sqrt(gH)",
                                       "run", "wall time [s]"], rows=var_rows)],
-                targets=targets, checks=checks, notes=[],
+                targets=targets, checks=checks, notes=notes,
                 ran=", ".join(f"dx = {r.meta['dx']:g} m (H/dx = {H / r.meta['dx']:g}) to t = {r.reached():g} s"
                               for r in main))

@@ -66,6 +66,9 @@ def write(path, figdir, cases):
         if r is None:
             L.append(f"| {m.TITLE} | {'not implemented yet' if not m.IMPLEMENTED else 'not run'} | | | |")
             continue
+        if not r["targets"] and not r["checks"]:
+            L.append(f"| {m.TITLE} | {r['ran']} | not evaluated: the resolution the target needs "
+                     "was not run | | |")
         if not r["targets"]:  # quick mode: the limits that catch a broken solver
             for ch in r["checks"]:
                 L.append(f"| {m.TITLE} | {r['ran']} | {ch['what']}: limit {ch['limit']} | "

@@ -3,10 +3,10 @@
 #include "mlsph/geometry/scene.hpp"
 
 #include "mlsph/case/case_error.hpp"
+#include "mlsph/kernels/kernels.hpp"
 #include "mlsph/physics/tait_eos.hpp"
 
 #include "case/expression.hpp"
-#include "mlsph/kernels/kernels.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>

@@ -74,8 +74,11 @@ class Run:
                 old = json.load(f)
             old.pop("commit", None)
             key = self.key()
-            if "case_sha1" not in old:  # recorded before the case file's hash was kept
-                key.pop("case_sha1")
+            if "case_sha1" not in old:  # recorded before the case file's hash was kept:
+                key.pop("case_sha1")      # valid only if the case file is older than the run
+                if os.path.getmtime(os.path.join(ROOT, self.case_file)) > os.path.getmtime(
+                        os.path.join(self.dir, "command.json")):
+                    return False
             same = old == key
             with open(self.summary_path()) as f:
                 return same and json.load(f)["exit_code"] in (0, 3)

@@ -12,7 +12,7 @@ RE, U = 100.0, 1.0
 B = -8 * math.pi ** 2 / RE
 T_END = 0.5
 TARGET = 0.005
-# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 5.5 % (this script, --quick).
+# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 7.1 % (this script, --quick).
 # Without viscosity the error at 0.2 s would be 1 - e^{0.2 b} = 14.6 %; a broken periodic seam
 # or MLS gradient gives errors of order one. The limit lies between the two.
 QUICK_LIMIT = 0.10
@@ -31,10 +31,11 @@ def runs():
             for lab, w, d in variants()[1:]:
                 out.append(Run("taylorgreen", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
                                T_end=T, variant=lab))
-            # Sensitivity, not a tuning: the same case with a positive absolute pressure
-            # everywhere (background 1 Pa, twice the largest |p| of the vortex).
-            out.append(Run("taylorgreen", f"n{n}-pb1", CASE, sets + ["fluid[0].background_pressure=1"],
-                           n=n, T_end=T, variant="W-full, background 1 Pa"))
+        if not OPT.quick and n <= 100:
+            # The record of the first set-up, without background pressure (the absolute
+            # pressure negative in half the box): it stopped at t = 0.40 s at 100 x 100.
+            out.append(Run("taylorgreen", f"n{n}-pb0", CASE, sets + ["fluid[0].background_pressure=0"],
+                           n=n, T_end=T, variant="W-full, background 0"))
     return out
 
 
@@ -76,7 +77,7 @@ def analyse(rs, figdir):
                    fmt(observed_order(err[a][1], err[b][1], b / a))] for a, b in zip(ns, ns[1:])]
     var_rows = []
     for r in rs:
-        if r.meta["n"] == ns[0]:
+        if r.meta["n"] == ns[0] or r.meta["variant"].endswith("background 0"):
             c = r.csv()
             ke = c["kinetic_energy"][-1] / c["kinetic_energy"][0] / math.exp(2 * B * c["time"][-1])
             s = r.summary()
@@ -113,10 +114,13 @@ def analyse(rs, figdir):
         e = err[ns[0]][0]
         checks.append(dict(what="L1 velocity error", value=e, limit=QUICK_LIMIT, ok=e < QUICK_LIMIT))
     elif 100 in err:
-        e = err[100][0]
-        targets.append(dict(what="L1 velocity error at t = 0.5 s, 100 x 100", value=pct(e),
+        r100 = next(r for r in main if r.meta["n"] == 100)
+        e = err[100][0] if r100.ok() else float("inf")
+        targets.append(dict(what="L1 velocity error at t = 0.5 s, 100 x 100",
+                            value=pct(e) if r100.ok() else f"the run stopped at t = {r100.reached():.3g} s",
                             target="< 0.5 %", met=e < TARGET,
-                            note="" if e < TARGET else f"missed by {pct(e - TARGET)} (absolute)"))
+                            note="" if e < TARGET else (f"missed by {pct(e - TARGET)} (absolute)"
+                                                        if r100.ok() else "no result at t = 0.5 s")))
         checks.append(dict(what="L1 velocity error at 100 x 100", value=e, limit=TARGET, ok=e < TARGET))
     setup = ("Periodic unit square, U = 1 m/s, rho0 = 1, mu = 0.01 Pa s (Re = 100), c0 = 10 m/s, "
              "gamma = 7, lattice perturbed by up to 0.1 dx (`particles.perturbation`), exact velocity "
@@ -125,11 +129,15 @@ def analyse(rs, figdir):
              "L1 = mean(| |u| - |u_e| |) / mean(|u_e|) over the particles at the frame t = 0.5 s; decay "
              "rate: least-squares slope of ln max|u| over the CSV rows (every 5 ms), against "
              f"b = -8 pi^2 / Re = {B:.4f} 1/s. Case file `{CASE}`.")
-    notes = ["Without a background pressure the absolute pressure is negative in half the box; "
-             "the largest particle speed then shows isolated spikes (figure, left), which spoil the "
-             "decay-rate fit of max|u|, while the kinetic energy (column KE) is hardly affected. "
-             "The row 'background 1 Pa' is the same case with the pressure positive everywhere, "
-             "run as a sensitivity check; the main rows keep the case file as it is.",
+    pb0 = [r for r in rs if r.meta["variant"].endswith("background 0")]
+    notes = ["The case was first run without a background pressure, the absolute pressure then "
+             "negative in half the box: the largest particle speed showed isolated spikes, and at "
+             "100 x 100 the run stopped itself (rows 'background 0': "
+             + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "
+                         f"{r.summary()['exit_code']}" for r in pb0)
+             + "). That is the tensile instability of SPH-type schemes under negative pressure; the "
+             "case file now sets 1 Pa (twice the largest |p| of the vortex), chosen from that "
+             "reason, not from the error against the exact solution.",
              "The pairwise artificial viscosity of the stabilised default (alpha = 0.05, on all pairs) "
              "adds a numerical viscosity of order alpha c0 h / 8 (Monaghan 1992), 8e-4 m2/s at "
              "100 x 100 against nu = 0.01 m2/s: part of the excess decay is this model term, not "

@@ -114,15 +114,15 @@ def analyse(rs, figdir):
              f"t = {T_END:g} s at dx = {', '.join(f'{d:g}' for d in dxs)} m. Fronts: the largest x of "
              "fluid A plus dx/2 and the smallest x of fluid B minus dx/2 (CSV, every 2 ms); they "
              "meet when the two edges touch (linear interpolation of the gap between rows). "
-             "Observed order p = ln(|q1 - q2| / |q2 - q3|) / ln 2 for the three resolutions. "
+             "Observed order p = ln(abs(q1 - q2) / abs(q2 - q3)) / ln 2 for the three resolutions. "
              f"Case file `{CASE}` with --set overrides.")
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Fronts and meeting time",
                              columns=["dx [m]", "a/dx", "fluid particles", "particles", "reached t [s]",
                                       "meeting time [s]", f"A front at {T_CMP:g} s [m]",
                                       f"B front at {T_CMP:g} s [m]", "wall time [s]"], rows=rows),
-                        dict(title="Observed order", columns=["quantity", "dx [m]", "|q1 - q2|",
-                                                              "|q2 - q3|", "observed order"],
+                        dict(title="Observed order", columns=["quantity", "dx [m]", "abs(q1 - q2)",
+                                                              "abs(q2 - q3)", "observed order"],
                              rows=order_rows),
                         dict(title=f"MLS variants at dx = {dxs[0]:g} m (difference: to the finest W-full meeting time)",
                              columns=["variant", "dx [m]", "meeting time [s]", "difference [s]", "run",

@@ -112,7 +112,16 @@ def analyse(rs, figdir):
              "experiment alike; errors relative to the experiment's peak time and value. Reference "
              f"`{ref_path}`. Case file `{CASE}`.")
     notes = ["The sensor's size is not in the reference file; the 3 cm segment is our choice, made "
-             "before the comparison and not varied."]
+             "before the comparison and not varied.",
+             "The same averaging rule reads the hydrostatic pressure on the hydrostatic tank's wall "
+             "(section above, column 'wall sensor error'), so the low impact pressure here is not "
+             "the probe's. The wall push-out (docs/formulation.md, Sec. 6) corrected fluid "
+             "particles " + ", ".join(
+                 f"{r.summary()['wall_corrections'] / max(r.summary()['steps'], 1):.0f} times per step "
+                 f"at H/dx = {r.meta['n']}" for r in main)
+             + ": in this impact the extrapolated wall pressure does not hold the fluid off the "
+             "wall by itself, and the geometric push-out, which removes the normal velocity without "
+             "building pressure, takes part of the load. This is a limit of the wall model."]
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Impact peak at P1",
                              columns=["H/dx", "fluid particles", "particles", "reached t*",

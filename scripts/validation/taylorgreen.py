@@ -135,9 +135,15 @@ def analyse(rs, figdir):
              "100 x 100 the run stopped itself (rows 'background 0': "
              + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "
                          f"{r.summary()['exit_code']}" for r in pb0)
-             + "). That is the tensile instability of SPH-type schemes under negative pressure; the "
-             "case file now sets 1 Pa (twice the largest |p| of the vortex), chosen from that "
-             "reason, not from the error against the exact solution.",
+             + "), as SPH-type schemes do under negative pressure (the tensile instability). The "
+             "case file therefore sets 1 Pa (twice the largest |p| of the vortex), chosen for that "
+             "reason, not from the error against the exact solution. With it: "
+             + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "
+                         f"{r.summary()['exit_code']}" for r in main)
+             + (". The positive pressure does not cure the blow-up at 100 x 100: the run's own "
+                "diagnosis is in its summary (a particle whose acceleration diverges), and the "
+                "cause was not found in the time of this work." if not all(r.ok() for r in main)
+                else "."),
              "The pairwise artificial viscosity of the stabilised default (alpha = 0.05, on all pairs) "
              "adds a numerical viscosity of order alpha c0 h / 8 (Monaghan 1992), 8e-4 m2/s at "
              "100 x 100 against nu = 0.01 m2/s: part of the excess decay is this model term, not "

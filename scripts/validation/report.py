@@ -89,6 +89,9 @@ def write(path, figdir, cases):
         if r.get("skipped"):
             L += ["**Not run** (over the CPU budget given to this report, `--budget`): "
                   + "; ".join(r["skipped"]) + ".", ""]
+        if r.get("stopped"):
+            L += ["**Runs that stopped themselves** (exit code 3, the solver's diagnosis):", ""]
+            L += [f"- {s}" for s in r["stopped"]] + [""]
         for f in r["figures"]:
             L += [f"![{c}]({rel_fig}/{f})", ""]
         for t in r["tables"]:

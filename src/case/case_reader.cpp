@@ -3,6 +3,8 @@
 // with a problem. The schema is documented in docs/case-files.md; keep the two in step.
 #include "mlsph/case/case_reader.hpp"
 
+#include "case/expression.hpp"
+
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
@@ -754,8 +756,9 @@ bool read_polygon(Ctx& c, const toml::node& n, const std::string& key, RegionSpe
 }
 
 /// A table holding exactly one of box / polygon (fluid regions, wall obstacles).
-bool read_region(Ctx& c, const toml::table& t, const std::string& path, RegionSpec& out) {
-    check_keys(c, t, path, {"box", "polygon"});
+bool read_region(Ctx& c, const toml::table& t, const std::string& path, RegionSpec& out,
+                 const std::vector<std::string_view>& allowed = {"box", "polygon"}) {
+    check_keys(c, t, path, allowed);
     const toml::node* box = t.get("box");
     const toml::node* poly = t.get("polygon");
     if (box && poly) {
@@ -769,6 +772,88 @@ bool read_region(Ctx& c, const toml::table& t, const std::string& path, RegionSp
     c.missing(&t, path,
               "a region needs box = { min = [...], max = [...] } or polygon = [[x, y], ...]");
     return false;
+}
+
+/// An analytic expression of x, y (and z in 3D), or a plain number; compiled here so that a bad
+/// expression is reported with its key and line before any work is done.
+bool as_expression(Ctx& c, const toml::node& n, const std::string& key, std::string& out) {
+    const char* vars = c.dim == 3 ? "x, y, z" : "x, y";
+    if (n.is_number()) {
+        const auto v = as_number(c, n, key, any_finite);
+        if (v)
+            out = format_double(*v);
+        return v.has_value();
+    }
+    const auto* str = n.as_string();
+    if (!str) {
+        c.error(n, key,
+                fmt::format("expected an expression of {} (a string) or a number, got {}", vars,
+                            type_name(n)));
+        return false;
+    }
+    try {
+        detail::Expression e(str->get(), c.dim == 3 ? 3 : 2);
+    } catch (const std::invalid_argument& e) {
+        c.error(n, key,
+                fmt::format("invalid expression: {}; the variables are {}", e.what(), vars));
+        return false;
+    }
+    out = str->get();
+    return true;
+}
+
+/// A [[fluid.region]]: a region plus optional analytic initial fields.
+bool read_fluid_region(Ctx& c, const toml::table& t, const std::string& path, RegionSpec& out,
+                       bool hydrostatic) {
+    bool ok = read_region(c, t, path, out, {"box", "polygon", "inside", "velocity", "pressure"});
+    if (const toml::node* n = t.get("inside")) {
+        const std::string kp = join_path(path, "inside");
+        if (as_expression(c, *n, kp, out.inside))
+            out.inside_where = c.ref(*n, kp);
+        else
+            ok = false;
+    }
+    if (const toml::node* n = t.get("velocity")) {
+        const std::string kp = join_path(path, "velocity");
+        const auto* a = n->as_array();
+        const std::size_t want = c.components();
+        if (!a) {
+            c.error(*n, kp,
+                    fmt::format("expected an array of {} expressions, got {}",
+                                want ? std::to_string(want) : std::string("2 or 3"),
+                                type_name(*n)));
+            ok = false;
+        } else if (want == 0 ? (a->size() != 2 && a->size() != 3) : a->size() != want) {
+            c.error(*n, kp,
+                    fmt::format("expected {} expressions (dimension {}), got {}", want, c.dim,
+                                a->size()));
+            ok = false;
+        } else {
+            std::vector<std::string> comps(a->size());
+            bool all = true;
+            for (std::size_t k = 0; k < a->size(); ++k)
+                all = as_expression(c, (*a)[k], index_path(kp, k), comps[k]) && all;
+            if (all) {
+                out.velocity = std::move(comps);
+                out.velocity_where = c.ref(*n, kp);
+            }
+            ok = ok && all;
+        }
+    }
+    if (const toml::node* n = t.get("pressure")) {
+        const std::string kp = join_path(path, "pressure");
+        if (hydrostatic) {
+            c.error(*n, kp,
+                    "an initial pressure field needs hydrostatic = false in its [[fluid]] (the "
+                    "hydrostatic start would replace it)");
+            ok = false;
+        } else if (as_expression(c, *n, kp, out.pressure)) {
+            out.pressure_where = c.ref(*n, kp);
+        } else {
+            ok = false;
+        }
+    }
+    return ok;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -895,8 +980,8 @@ void read_fluids(Ctx& c, const toml::table& root, CaseSpec& s) {
                         "each fluid needs at least one [[fluid.region]] (a box or a polygon)");
             for (std::size_t j = 0; j < regions->size(); ++j) {
                 RegionSpec r;
-                if (read_region(c, *(*regions)[j].as_table(), index_path(join_path(p, "region"), j),
-                                r))
+                if (read_fluid_region(c, *(*regions)[j].as_table(),
+                                      index_path(join_path(p, "region"), j), r, f.hydrostatic_init))
                     f.regions.push_back(std::move(r));
             }
         }
@@ -1074,7 +1159,7 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
     const toml::table* t = read_table(c, root, "", "probe", false);
     if (!t)
         return;
-    check_keys(c, *t, "probe", {"point", "line"});
+    check_keys(c, *t, "probe", {"point", "line", "segment"});
     std::map<std::string, std::string> names; // probe name -> key of its first use
     auto check_name = [&](const toml::table& pt, const std::string& p, std::string& name) {
         if (!read_string(c, pt, p, "name", name, true, true))
@@ -1106,6 +1191,20 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
             if (ok_a && ok_b && probe.start == probe.end)
                 c.error(*pt.get("end"), join_path(p, "end"), "a line probe needs start != end");
             s.line_probes.push_back(std::move(probe));
+        }
+    if (const toml::array* segs = read_table_array(c, *t, "probe", "segment"))
+        for (std::size_t i = 0; i < segs->size(); ++i) {
+            const toml::table& pt = *(*segs)[i].as_table();
+            const std::string p = index_path("probe.segment", i);
+            check_keys(c, pt, p, {"name", "start", "end"});
+            SegmentProbeSpec probe;
+            check_name(pt, p, probe.name);
+            const bool ok_a = read_vector(c, pt, p, "start", probe.start, true);
+            const bool ok_b = read_vector(c, pt, p, "end", probe.end, true);
+            if (ok_a && ok_b && probe.start == probe.end)
+                c.error(*pt.get("end"), join_path(p, "end"),
+                        "a segment probe needs start != end (use [[probe.point]] for a point)");
+            s.segment_probes.push_back(std::move(probe));
         }
 }
 

@@ -30,6 +30,15 @@ struct RegionSpec {
     std::array<double, 3> box_max{0, 0, 0};
     std::vector<std::array<double, 2>> polygon; ///< vertices, counter-clockwise or not
     SourceRef where;
+    /// Fluid regions only: initial velocity, one expression of x, y[, z] per component (empty:
+    /// the fluid's initial_velocity), and initial pressure above the fluid's background
+    /// pressure (empty: none). Checked by the reader, evaluated by the scene builder.
+    std::vector<std::string> velocity;
+    std::string pressure;
+    /// Fluid regions only: the region keeps only the lattice points where this expression of
+    /// x, y[, z] is non-zero (e.g. "x^2 + y^2 < 1" cuts a disc from a box); empty: all.
+    std::string inside;
+    SourceRef velocity_where, pressure_where, inside_where;
 };
 
 struct EosSpec {
@@ -129,6 +138,14 @@ struct LineProbeSpec {
     std::array<double, 3> end{0, 0, 0};
 };
 
+struct SegmentProbeSpec {
+    /// Pressure averaged over the segment start->end (a pressure sensor's face on a wall): the
+    /// mean of the point-probe value at points spaced at most dx/2 apart, ends included.
+    std::string name;
+    std::array<double, 3> start{0, 0, 0};
+    std::array<double, 3> end{0, 0, 0};
+};
+
 struct CaseSpec {
     std::string source_file; ///< path of the case file as given
     std::string name;
@@ -160,6 +177,7 @@ struct CaseSpec {
     CheckpointSpec checkpoint;
     std::vector<PointProbeSpec> point_probes;
     std::vector<LineProbeSpec> line_probes;
+    std::vector<SegmentProbeSpec> segment_probes;
     double max_memory_gib = 16.0; ///< a case needing more (estimated) is refused
 };
 

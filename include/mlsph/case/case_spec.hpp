@@ -94,7 +94,7 @@ struct StabilisationSpec {
     double density_diffusion = 0.1;  ///< delta of delta-SPH (Antuono et al. 2010); 0 = off
     /// Density diffusion also across fluid interfaces, on the pressure (continuous there)
     /// instead of the density (which jumps): docs/formulation.md, "Density diffusion".
-    bool density_diffusion_interfaces = true;
+    bool density_diffusion_interfaces = false;
     int density_reinit_interval = 0; ///< MLS density re-initialisation every N steps; 0 = off
     double shifting = 0.0;           ///< particle shifting coefficient; 0 = off
 };

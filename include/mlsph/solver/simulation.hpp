@@ -56,7 +56,7 @@ struct SolverSettings {
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
-    bool density_diffusion_interfaces = true; ///< across fluids, on the pressure
+    bool density_diffusion_interfaces = false; ///< across fluids, on the pressure
     Real cfl = 0.25, viscous_cfl = 0.125, force_cfl = 0.25;
     Real max_dt = 1.0;
     Real min_dt = 0.0;

@@ -324,6 +324,7 @@ struct Range {
     double hi = inf;
     bool lo_open = false;
     bool hi_open = false;
+    const char* why = nullptr; // appended to an out-of-range message when the bound is not obvious
 
     bool contains(double v) const {
         return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
@@ -344,6 +345,16 @@ constexpr Range any_finite{};
 constexpr Range positive{0.0, inf, true, false};
 constexpr Range non_negative{0.0, inf, false, false};
 constexpr Range unit_interval{0.0, 1.0, true, false}; // (0, 1]
+// The step coefficients stop at the stability limits of the explicit midpoint step
+// (docs/robustness.md, stress matrix). Acoustic 0.4, the usual limit: the dam break still ran at
+// 0.7 but its step collapsed after the impact at 1. Viscous 0.25, measured: stable at 0.25 for
+// h/dx 1.2 to 2, the energy grows from 0.3 on.
+constexpr Range acoustic_cfl_range{
+    0.0, 0.4, true, false,
+    "a larger step is beyond the acoustic stability limit of the explicit midpoint step"};
+constexpr Range viscous_cfl_range{
+    0.0, 0.25, true, false,
+    "a larger step is beyond the viscous stability limit of the explicit midpoint step"};
 
 std::optional<double> as_number(Ctx& c, const toml::node& n, const std::string& key, Range r) {
     double v = 0.0;
@@ -361,7 +372,8 @@ std::optional<double> as_number(Ctx& c, const toml::node& n, const std::string& 
     }
     if (std::isinf(v) || !r.contains(v)) {
         c.error(n, key,
-                "out of range: must be " + r.describe() + (std::isinf(v) ? " (and finite)" : ""));
+                "out of range: must be " + r.describe() + (std::isinf(v) ? " (and finite)" : "") +
+                    (r.why ? std::string(": ") + r.why : std::string()));
         return std::nullopt;
     }
     return v + 0.0; // -0 -> +0
@@ -1031,8 +1043,8 @@ void read_time(Ctx& c, const toml::table& root, CaseSpec& s) {
     check_keys(c, *t, p, {"end", "cfl", "viscous_cfl", "force_cfl", "max_dt", "min_dt"});
     auto& tm = s.time;
     read_number(c, *t, p, "end", tm.end_time, positive, true);
-    read_number(c, *t, p, "cfl", tm.cfl, unit_interval);
-    read_number(c, *t, p, "viscous_cfl", tm.viscous_cfl, unit_interval);
+    read_number(c, *t, p, "cfl", tm.cfl, acoustic_cfl_range);
+    read_number(c, *t, p, "viscous_cfl", tm.viscous_cfl, viscous_cfl_range);
     read_number(c, *t, p, "force_cfl", tm.force_cfl, unit_interval);
     const bool ok_max = read_number(c, *t, p, "max_dt", tm.max_dt, positive);
     const bool ok_min = read_number(c, *t, p, "min_dt", tm.min_dt, non_negative);

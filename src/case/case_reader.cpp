@@ -344,14 +344,17 @@ struct Range {
 constexpr Range any_finite{};
 constexpr Range positive{0.0, inf, true, false};
 constexpr Range non_negative{0.0, inf, false, false};
-constexpr Range unit_interval{0.0, 1.0, true, false}; // (0, 1]
 // The step coefficients stop at the stability limits of the explicit midpoint step
 // (docs/robustness.md, stress matrix). Acoustic 0.4, the usual limit: the dam break still ran at
 // 0.7 but its step collapsed after the impact at 1. Viscous 0.25, measured: stable at 0.25 for
-// h/dx 1.2 to 2, the energy grows from 0.3 on.
+// h/dx 1.2 to 2, the energy grows from 0.3 on. Body force 0.25, the usual limit: at dx = H/20
+// the dam break's step collapses after the impact with 0.5 and with 1.
 constexpr Range acoustic_cfl_range{
     0.0, 0.4, true, false,
     "a larger step is beyond the acoustic stability limit of the explicit midpoint step"};
+constexpr Range force_cfl_range{
+    0.0, 0.25, true, false,
+    "a larger step lets a particle move too far under its acceleration; the step collapses"};
 constexpr Range viscous_cfl_range{
     0.0, 0.25, true, false,
     "a larger step is beyond the viscous stability limit of the explicit midpoint step"};
@@ -1045,7 +1048,7 @@ void read_time(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_number(c, *t, p, "end", tm.end_time, positive, true);
     read_number(c, *t, p, "cfl", tm.cfl, acoustic_cfl_range);
     read_number(c, *t, p, "viscous_cfl", tm.viscous_cfl, viscous_cfl_range);
-    read_number(c, *t, p, "force_cfl", tm.force_cfl, unit_interval);
+    read_number(c, *t, p, "force_cfl", tm.force_cfl, force_cfl_range);
     const bool ok_max = read_number(c, *t, p, "max_dt", tm.max_dt, positive);
     const bool ok_min = read_number(c, *t, p, "min_dt", tm.min_dt, non_negative);
     if (ok_min && tm.min_dt > tm.max_dt && (ok_max || !t->get("max_dt")))

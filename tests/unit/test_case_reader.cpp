@@ -177,7 +177,7 @@ TEST(CaseReader, CompleteCaseEveryValue) {
     EXPECT_DOUBLE_EQ(s.time.end_time, 2.5);
     EXPECT_DOUBLE_EQ(s.time.cfl, 0.2);
     EXPECT_DOUBLE_EQ(s.time.viscous_cfl, 0.1);
-    EXPECT_DOUBLE_EQ(s.time.force_cfl, 0.3);
+    EXPECT_DOUBLE_EQ(s.time.force_cfl, 0.2);
     EXPECT_DOUBLE_EQ(s.time.max_dt, 1e-3);
     EXPECT_DOUBLE_EQ(s.time.min_dt, 1e-9);
 

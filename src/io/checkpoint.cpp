@@ -10,6 +10,7 @@
 // read instead of being restarted from.
 #include "mlsph/io/checkpoint.hpp"
 
+#include "io/hdf5_detail.hpp"
 #include "io/io_detail.hpp"
 
 #include <hdf5.h>
@@ -27,24 +28,11 @@ namespace mlsph {
 
 namespace fs = std::filesystem;
 
+using io_detail::QuietHdf5Errors;
+
 namespace {
 
 constexpr const char* format_name = "mlsph checkpoint";
-
-class QuietHdf5Errors {
-public:
-    QuietHdf5Errors() {
-        H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    }
-    ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-    QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-    QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-
-private:
-    H5E_auto2_t func_ = nullptr;
-    void* data_ = nullptr;
-};
 
 herr_t collect_error(unsigned n, const H5E_error2_t* e, void* client) {
     auto* msg = static_cast<std::string*>(client);

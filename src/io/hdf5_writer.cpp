@@ -1,6 +1,7 @@
 // HDF5 frames (one file per frame) and their XDMF 3 temporal collection.
 #include "mlsph/io/hdf5_writer.hpp"
 
+#include "io/hdf5_detail.hpp"
 #include "io/io_detail.hpp"
 
 #include <hdf5.h>
@@ -17,22 +18,6 @@ namespace fs = std::filesystem;
 using namespace io_detail;
 
 namespace {
-
-/// Turns off HDF5's automatic error printing while alive (errors become exceptions instead).
-class QuietHdf5Errors {
-public:
-    QuietHdf5Errors() {
-        H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    }
-    ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-    QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-    QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-
-private:
-    H5E_auto2_t func_ = nullptr;
-    void* data_ = nullptr;
-};
 
 herr_t collect_error(unsigned n, const H5E_error2_t* e, void* client) {
     auto* msg = static_cast<std::string*>(client);

@@ -110,9 +110,10 @@ TEST(KernelDispatch, SupportFactors) {
     EXPECT_DOUBLE_EQ(r, 0.3);
 }
 
-// sample() is the fused form the pair loops use: it must agree with value() and
-// derivative()/r everywhere, tend to the limit of derivative(r)/r at r = 0, and be exactly zero
-// at and beyond the support (the pair loops use dw_over_r == 0 to skip skin pairs).
+// sample() is the one evaluation the pair loops (and value(), derivative()) use: its
+// dw_over_r must be the derivative of its w over r (central differences), tend to the limit of
+// derivative(r)/r at r = 0, and be exactly zero at and beyond the support (the pair loops use
+// dw_over_r == 0 to skip skin pairs).
 TYPED_TEST(KernelTest, SampleAgreesWithValueAndDerivative) {
     const double h = 0.7;
     const TypeParam k(h);
@@ -121,8 +122,11 @@ TYPED_TEST(KernelTest, SampleAgreesWithValueAndDerivative) {
     for (int s = 1; s < 400; ++s) {
         const double r = R * s / 400.0;
         const KernelSample ks = k.sample(r);
-        EXPECT_NEAR(ks.w, k.value(r), 1e-14 * k.value(0.0)) << "r = " << r;
-        EXPECT_NEAR(ks.dw_over_r, k.derivative(r) / r, 1e-12 * scale) << "r = " << r;
+        const double eps = 1e-6 * h;
+        if (r + eps < R) {
+            const double fd = (k.sample(r + eps).w - k.sample(r - eps).w) / (2 * eps);
+            EXPECT_NEAR(ks.dw_over_r, fd / r, 1e-6 * scale) << "r = " << r;
+        }
         EXPECT_LT(ks.dw_over_r, 0.0) << "W decreases inside the support, r = " << r;
     }
     const double tiny = 1e-7 * h;

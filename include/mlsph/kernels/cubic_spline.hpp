@@ -23,24 +23,9 @@ public:
     Real h() const { return h_; }
     Real support_radius() const { return support_; }
 
-    Real value(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return 0.0;
-        if (q < 1.0)
-            return sigma_ * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-        const Real t = 2.0 - q;
-        return sigma_ * 0.25 * t * t * t;
-    }
-    Real derivative(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return 0.0;
-        if (q < 1.0)
-            return sigma_ * (-3.0 * q + 2.25 * q * q) * inv_h_;
-        const Real t = 2.0 - q;
-        return -0.75 * sigma_ * t * t * inv_h_;
-    }
+    // value and derivative come from sample(), the one place each polynomial is written.
+    Real value(Real r) const { return sample(r).w; }
+    Real derivative(Real r) const { return sample(r).dw_over_r * r; }
     KernelSample sample(Real r) const {
         const Real q = r * inv_h_;
         if (r >= support_) // r, not q: the same test as the neighbour search

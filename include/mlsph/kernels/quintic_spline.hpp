@@ -24,28 +24,9 @@ public:
     Real h() const { return h_; }
     Real support_radius() const { return support_; }
 
-    Real value(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return 0.0;
-        Real w = pow5(3.0 - q);
-        if (q < 2.0)
-            w -= 6.0 * pow5(2.0 - q);
-        if (q < 1.0)
-            w += 15.0 * pow5(1.0 - q);
-        return sigma_ * w;
-    }
-    Real derivative(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return 0.0;
-        Real d = -5.0 * pow4(3.0 - q);
-        if (q < 2.0)
-            d += 30.0 * pow4(2.0 - q);
-        if (q < 1.0)
-            d -= 75.0 * pow4(1.0 - q);
-        return sigma_ * d * inv_h_;
-    }
+    // value and derivative come from sample(), the one place each polynomial is written.
+    Real value(Real r) const { return sample(r).w; }
+    Real derivative(Real r) const { return sample(r).dw_over_r * r; }
     /// At r = 0 dw_over_r is its limit W''(0) = -120 sigma / h^2.
     KernelSample sample(Real r) const {
         const Real q = r * inv_h_;

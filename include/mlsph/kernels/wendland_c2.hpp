@@ -22,22 +22,9 @@ public:
     Real h() const { return h_; }
     Real support_radius() const { return support_; }
 
-    Real value(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return 0.0;
-        const Real t = 1.0 - 0.5 * q;
-        const Real t2 = t * t;
-        return sigma_ * t2 * t2 * (2.0 * q + 1.0);
-    }
-    /// dW/dr = -5 sigma q (1 - q/2)^3 / h.
-    Real derivative(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return 0.0;
-        const Real t = 1.0 - 0.5 * q;
-        return -5.0 * sigma_ * q * t * t * t * inv_h_;
-    }
+    // value and derivative come from sample(), the one place each polynomial is written.
+    Real value(Real r) const { return sample(r).w; }
+    Real derivative(Real r) const { return sample(r).dw_over_r * r; }
     /// (dW/dr)/r = -5 sigma (1 - q/2)^3 / h^2.
     KernelSample sample(Real r) const {
         const Real q = r * inv_h_;

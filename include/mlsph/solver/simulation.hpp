@@ -316,13 +316,6 @@ public:
         }
     }
 
-    /// Restores a saved state (restart): time, step count and the last dt.
-    void set_clock(Real time, std::int64_t steps, Real dt) {
-        time_ = time;
-        steps_ = steps;
-        dt_ = dt;
-    }
-
     // ---- checkpoint / restart (SolverState: everything later steps depend on) ----
     void save_state(SolverState<Dim>& s) const {
         s.particles = ps_;

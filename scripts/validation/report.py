@@ -47,7 +47,7 @@ def write(path, figdir, cases):
          "output of its runs; every number, table and figure below comes from those files "
          "(do not edit by hand: rerun the script).", "",
          f"- commit `{_git('rev-parse', '--short', 'HEAD')}`"
-         f"{' (with uncommitted changes)' if _git('status', '--porcelain', '--untracked-files=no') else ''}, "
+         f"{' (with uncommitted changes)' if _git('status', '--porcelain', '--untracked-files=no', '--', '.', ':!docs/validation.md', ':!docs/validation') else ''}, "
          f"written {datetime.date.today().isoformat()} on {platform.machine()} with "
          f"{os.cpu_count()} cores;",
          "- the runs were made at commit" + ("s " if len(commits) > 1 else " ")

@@ -24,7 +24,8 @@ def _table(t):
     for r in t["rows"]:
         out.append("| " + " | ".join(str(c) for c in r) + " |")
     if not t["rows"]:
-        out.append("| " + " | ".join(["not run"] + [""] * (len(t["columns"]) - 1)) + " |")
+        out.append("| " + " | ".join(["none (needs finished runs at more resolutions)"]
+                                     + [""] * (len(t["columns"]) - 1)) + " |")
     return out + [""]
 
 

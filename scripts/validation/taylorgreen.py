@@ -73,8 +73,10 @@ def analyse(rs, figdir):
                      fmt(b, 4), fmt(B, 4), pct(err[r.meta["n"]][1]),
                      "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
     ns = [r.meta["n"] for r in main]
+    ok = {r.meta["n"]: r.ok() for r in main}  # a run that stopped has no error at t = 0.5 s
     order_rows = [[f"{a} / {b}", fmt(observed_order(err[a][0], err[b][0], b / a)),
-                   fmt(observed_order(err[a][1], err[b][1], b / a))] for a, b in zip(ns, ns[1:])]
+                   fmt(observed_order(err[a][1], err[b][1], b / a))]
+                  for a, b in zip(ns, ns[1:]) if ok[a] and ok[b]]
     var_rows = []
     for r in rs:
         if r.meta["n"] == ns[0] or r.meta["variant"].endswith("background 0"):
@@ -135,7 +137,7 @@ def analyse(rs, figdir):
              "100 x 100 the run stopped itself (rows 'background 0': "
              + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "
                          f"{r.summary()['exit_code']}" for r in pb0)
-             + "), as SPH-type schemes do under negative pressure (the tensile instability). The "
+             + "); under negative pressure the usual cause is the tensile instability. The "
              "case file therefore sets 1 Pa (twice the largest |p| of the vortex), chosen for that "
              "reason, not from the error against the exact solution. With it: "
              + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "

@@ -137,6 +137,6 @@ def analyse(rs, figdir):
                     "(-1)^k is zero, so that mode feels no viscosity. The pairwise artificial "
                     "viscosity would damp it, but it scales with c0 h and is negligible here. A "
                     "cure is a solver change inside the rate loop (a pairwise Laplacian viscous "
-                    "term, Morris et al. 1997 eq. (29), in place of or added to the nested MLS "
+                    "term as in Morris, Fox & Zhu 1997, in place of or added to the nested MLS "
                     "gradients); it is described here, not made (docs/validation.md)."],
                 ran=", ".join(f"d/dx = {r.meta['n']} to t = {r.reached():g} s" for r in main))

@@ -75,6 +75,31 @@ public:
         fallback_count = count;
     }
 
+    /// The same for the listed rows only (the others are left as they were). A list, not a
+    /// mask, so that the threads share the rows that cost work evenly: with a mask a static
+    /// split of all particles gives one thread the cheap rows of idle walls (measured in
+    /// docs/performance.md).
+    template <class Kernel>
+    void compute_rows(const Kernel& kernel, const std::vector<VecD>& x,
+                      const std::vector<Real>& volume, const NeighborTable& table,
+                      const MlsSettings& settings, const Domain<Dim>& domain,
+                      const std::vector<Index>& rows) {
+        const Index n = table.num_particles();
+        N.resize(static_cast<std::size_t>(table.num_pairs()));
+        dN.resize(static_cast<std::size_t>(table.num_pairs()));
+        dWr.resize(static_cast<std::size_t>(table.num_pairs()));
+        fallback.assign(static_cast<std::size_t>(n), 0);
+        const Index m = static_cast<Index>(rows.size());
+        Index count = 0;
+#pragma omp parallel for schedule(static) reduction(+ : count)
+        for (Index k = 0; k < m; ++k)
+            count += compute_row(kernel, x, volume, table, settings, domain,
+                                 rows[static_cast<std::size_t>(k)])
+                         ? 0
+                         : 1;
+        fallback_count = count;
+    }
+
     /// One particle's row: N_j(x_i), grad N_j(x_i) for the pairs of row i. False on fallback.
     template <class Kernel>
     bool compute_row(const Kernel& kernel, const std::vector<VecD>& x,

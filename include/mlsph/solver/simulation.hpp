@@ -115,6 +115,7 @@ public:
     const std::vector<VecD>& particle_velocity() const { return xdot_; }
     const std::vector<FluidMaterial>& fluids() const { return fluids_; }
     const WallGeometry<Dim>& walls() const { return walls_; }
+    const Domain<Dim>& domain() const { return domain_; }
     const Kernel& kernel() const { return kernel_; }
     const SolverSettings& settings() const { return s_; }
     Real time() const { return time_; }
@@ -163,7 +164,7 @@ public:
         if (active_built_ != search_.builds())
             mark_active();
         update_pressure_and_volume();
-        mls_.compute(kernel_, ps_.position, ps_.volume, table_, s_.mls, domain_, &active_);
+        mls_.compute_rows(kernel_, ps_.position, ps_.volume, table_, s_.mls, domain_, active_list_);
         fallback_total_ += mls_.fallback_count;
         extrapolate_walls();
         if (viscous_)
@@ -409,6 +410,8 @@ private:
         stress_.assign(static_cast<std::size_t>(n), MatD::Zero());
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
         mu_.assign(static_cast<std::size_t>(n), 0.0);
+        active_list_.reserve(static_cast<std::size_t>(n));
+        fluid_list_.reserve(static_cast<std::size_t>(n));
     }
 
     // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
@@ -440,15 +443,35 @@ private:
                 a = ps_.kind[table_.neighbors[p]] == ParticleKind::Fluid;
             active_[i] = a ? 1 : 0;
         }
+        // Index lists of the rows that cost work, so that a static split shares them evenly
+        // between threads (capacity reserved at the start: no allocation here). Idle walls get
+        // their at-rest values once, here, instead of in every pass.
+        active_list_.clear();
+        fluid_list_.clear();
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] == ParticleKind::Fluid)
+                fluid_list_.push_back(i);
+            if (active_[i])
+                active_list_.push_back(i);
+            else {
+                ps_.pressure[i] = 0.0;
+                vel_kin_[i].setZero();
+                mu_[i] = 0.0;
+            }
+            if (ps_.kind[i] != ParticleKind::Fluid) {
+                acc_[i].setZero();
+                drho_[i] = 0.0;
+                xdot_[i].setZero();
+            }
+        }
         active_built_ = search_.builds();
     }
 
     void update_pressure_and_volume() {
-        const Index n = ps_.size();
+        const Index m = static_cast<Index>(fluid_list_.size());
 #pragma omp parallel for schedule(static)
-        for (Index i = 0; i < n; ++i) {
-            if (ps_.kind[i] != ParticleKind::Fluid)
-                continue;
+        for (Index k = 0; k < m; ++k) {
+            const Index i = fluid_list_[static_cast<std::size_t>(k)];
             const auto& eos = fluids_[ps_.fluid[i]].eos;
             ps_.pressure[i] = eos.pressure(ps_.density[i]);
             ps_.volume[i] = ps_.mass[i] / ps_.density[i];
@@ -461,18 +484,15 @@ private:
     // the whole vector reversed (no slip), so that a wall neither drags the first fluid layer
     // nor lets it through (docs/formulation.md, "Walls").
     void extrapolate_walls() {
-        const Index n = ps_.size();
+        // Idle walls (out of reach of every fluid particle) were set at rest with no pressure
+        // by mark_active().
+        const Index m = static_cast<Index>(active_list_.size());
 #pragma omp parallel for schedule(static)
-        for (Index i = 0; i < n; ++i) {
+        for (Index k = 0; k < m; ++k) {
+            const Index i = active_list_[static_cast<std::size_t>(k)];
             if (ps_.kind[i] == ParticleKind::Fluid) {
                 vel_kin_[i] = ps_.velocity[i];
                 mu_[i] = fluids_[ps_.fluid[i]].viscosity;
-                continue;
-            }
-            if (!active_[i]) { // out of reach of every fluid particle: at rest, no pressure
-                ps_.pressure[i] = 0.0;
-                vel_kin_[i].setZero();
-                mu_[i] = 0.0;
                 continue;
             }
             Real sw = 0.0, sp = 0.0, smu = 0.0;
@@ -508,14 +528,13 @@ private:
 
     template <bool Viscous>
     void rates() {
-        const Index n = ps_.size();
         const Real h = s_.h;
         const Real alpha = s_.bulk_viscosity;
-        // Pass 1: velocity divergence (and gradient), then the stress of every particle.
+        // Pass 1: velocity divergence (and gradient), then the stress of every active particle.
+        const Index na = static_cast<Index>(active_list_.size());
 #pragma omp parallel for schedule(static)
-        for (Index i = 0; i < n; ++i) {
-            if (!active_[i])
-                continue;
+        for (Index k = 0; k < na; ++k) {
+            const Index i = active_list_[static_cast<std::size_t>(k)];
             const VecD vi = vel_kin_[i];
             Real div = 0.0;
             MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
@@ -547,14 +566,11 @@ private:
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity;
         const Real eta2 = 0.01 * h * h;
+        // (Wall rows keep the zero rates mark_active() gave them.)
+        const Index nf = static_cast<Index>(fluid_list_.size());
 #pragma omp parallel for schedule(static)
-        for (Index i = 0; i < n; ++i) {
-            if (ps_.kind[i] != ParticleKind::Fluid) {
-                acc_[i].setZero();
-                drho_[i] = 0.0;
-                xdot_[i].setZero();
-                continue;
-            }
+        for (Index k = 0; k < nf; ++k) {
+            const Index i = fluid_list_[static_cast<std::size_t>(k)];
             VecD f = VecD::Zero(), xd = VecD::Zero();
             Real diff = 0.0;
             const std::int32_t fi = ps_.fluid[i];
@@ -740,6 +756,7 @@ private:
 
     std::vector<VecD> acc_, xdot_, vel_kin_, wall_normal_;
     std::vector<std::uint8_t> active_;
+    std::vector<Index> active_list_, fluid_list_; ///< rebuilt with active_, in index order
     std::vector<Real> rho_floor_; ///< per fluid: the density of zero gauge pressure
     std::int64_t active_built_ = -1;
     std::vector<Real> drho_, div_, mu_;

@@ -913,8 +913,12 @@ void read_physics(Ctx& c, const toml::table& root, CaseSpec& s) {
     const toml::table* t = read_table(c, root, "", "physics", false);
     if (!t)
         return;
-    check_keys(c, *t, "physics", {"gravity"});
+    check_keys(c, *t, "physics", {"gravity", "viscous_operator"});
     read_vector(c, *t, "physics", "gravity", s.gravity);
+    read_enum<ViscousOperator>(c, *t, "physics", "viscous_operator", s.viscous_operator,
+                               {{"mls", ViscousOperator::Mls},
+                                {"morris", ViscousOperator::Morris},
+                                {"morris_normalised", ViscousOperator::MorrisNormalised}});
 }
 
 void read_fluids(Ctx& c, const toml::table& root, CaseSpec& s) {

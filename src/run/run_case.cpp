@@ -39,6 +39,7 @@ SolverSettings solver_settings(const CaseSpec& spec) {
     s.mls.max_condition = spec.mls_max_condition;
     s.wall_condition = spec.walls.condition;
     s.wall_pressure_floor = spec.walls.pressure_floor;
+    s.viscous_operator = spec.viscous_operator;
     const bool paper = spec.stabilisation.mode == StabilisationMode::Paper;
     s.bulk_viscosity = paper ? 0.0 : spec.stabilisation.bulk_viscosity;
     s.density_diffusion = paper ? 0.0 : spec.stabilisation.density_diffusion;
@@ -140,12 +141,17 @@ public:
             }
             fmt::print(out_, "  walls              {:>9} particles  ({} layers)\n", wall_count,
                        wall_layers);
-            fmt::print(out_, "  dx {:g} m  h {:g} m  kernel {}  MLS {} / {} derivative  mode {}\n",
+            fmt::print(out_,
+                       "  dx {:g} m  h {:g} m  kernel {}  MLS {} / {} derivative  mode {}  "
+                       "viscous operator {}\n",
                        dx, sim.settings().h, Kernel::name,
                        spec_.mls_weighting == MlsWeighting::Classical ? "W" : "W_V",
                        spec_.mls_derivative == MlsDerivative::Full ? "full" : "diffuse",
                        spec_.stabilisation.mode == StabilisationMode::Paper ? "paper"
-                                                                            : "stabilised");
+                                                                            : "stabilised",
+                       spec_.viscous_operator == ViscousOperator::Mls      ? "mls"
+                       : spec_.viscous_operator == ViscousOperator::Morris ? "morris"
+                                                                           : "morris_normalised");
             fmt::print(out_,
                        "  end time {:g} s  first dt {:.3e} s  estimated steps {:.0f}  estimated "
                        "memory {}  threads {}\n",

@@ -4,7 +4,10 @@
 //    rate evaluation, linear momentum is constant to round-off over 1000 steps, and the drift of
 //    angular momentum (not an exact invariant of (10) with an explicit integrator) falls with dt;
 //  - a hydrostatic column settles to the hydrostatic pressure with no spurious motion;
-//  - the same bits on 1 and 2 threads.
+//  - the same bits on 1 and 2 threads;
+//  - the pairwise viscous operators (Morris, Fox & Zhu 1997, eq. (8), plain and normalised):
+//    pair forces that cancel (linear momentum to round-off), the order of the discrete
+//    Laplacian on a periodic lattice, and the odd-even mode that the nested MLS gradients miss.
 #include "mlsph/case/case_reader.hpp"
 #include "mlsph/geometry/scene.hpp"
 #include "mlsph/kernels/wendland_c2.hpp"
@@ -116,13 +119,19 @@ TEST(Solver, PressureGradientAcceleratesTowardsLowPressure) {
     EXPECT_LT(worst, 0.8 * k / B);
 }
 
-class FreeBlob : public ::testing::TestWithParam<std::tuple<Real, MlsDerivative>> {};
+class FreeBlob
+    : public ::testing::TestWithParam<std::tuple<Real, MlsDerivative, ViscousOperator>> {};
 
 TEST_P(FreeBlob, InternalForcesAndTorquesVanishAndMomentumIsConstant) {
-    const auto [mu, derivative] = GetParam();
+    const auto [mu, derivative, op] = GetParam();
     const Real dx = 0.05;
     auto s = settings_for(dx);
     s.mls.derivative = derivative;
+    s.viscous_operator = op;
+    // The Morris pair force is along v_ij, not x_ij: the torque sum is not an invariant of it
+    // (docs/formulation.md, Sec. 5); it is printed, and asserted only for the MLS operator.
+    const bool central = mu == 0.0 || op == ViscousOperator::Mls;
+    Real worst_torque = 0.0;
     Sim2 sim(blob(0.5, dx, 3), water(mu), s);
     const auto& ps = sim.particles();
     auto momentum = [&] {
@@ -143,18 +152,26 @@ TEST_P(FreeBlob, InternalForcesAndTorquesVanishAndMomentumIsConstant) {
             const Sums sm = internal_sums(sim);
             ASSERT_GT(sm.force_scale, 0.0);
             ASSERT_LT(sm.force.norm(), 1e-12 * sm.force_scale) << "step " << step;
-            ASSERT_LT(std::abs(sm.torque), 1e-12 * sm.torque_scale) << "step " << step;
+            worst_torque = std::max(worst_torque, std::abs(sm.torque) / sm.torque_scale);
+            if (central)
+                ASSERT_LT(std::abs(sm.torque), 1e-12 * sm.torque_scale) << "step " << step;
         }
     }
+    std::printf("[ free blob ] mu %g operator %d: worst |torque sum| / scale %.3e\n", mu,
+                static_cast<int>(op), worst_torque);
     EXPECT_EQ(sim.fallback_total(), 0);
     // 1000 steps of round-off: each step adds ~1e-16 of the momentum scale.
     EXPECT_LT((momentum() - P0).norm(), 1e-12 * P_scale);
 }
 
 INSTANTIATE_TEST_SUITE_P(InviscidAndViscous, FreeBlob,
-                         ::testing::Values(std::make_tuple(0.0, MlsDerivative::Full),
-                                           std::make_tuple(0.0, MlsDerivative::Diffuse),
-                                           std::make_tuple(5.0, MlsDerivative::Full)));
+                         ::testing::Values(
+                             std::make_tuple(0.0, MlsDerivative::Full, ViscousOperator::Mls),
+                             std::make_tuple(0.0, MlsDerivative::Diffuse, ViscousOperator::Mls),
+                             std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Mls),
+                             std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Morris),
+                             std::make_tuple(5.0, MlsDerivative::Full,
+                                             ViscousOperator::MorrisNormalised)));
 
 // Angular momentum: dL/dt = sum_i m_i (v-hat_i x v_i) since particles move with the MLS
 // interpolated velocity (10); the drift is a spatial interpolation error, O(h^2), not a time
@@ -272,5 +289,134 @@ TEST(Solver, SameBitsOnOneAndTwoThreads) {
             ASSERT_EQ(results[0].velocity[i][d], results[1].velocity[i][d]);
         }
         ASSERT_EQ(results[0].density[i], results[1].density[i]);
+    }
+}
+
+namespace {
+
+// A periodic n x n lattice on the unit square, fluid at rest density (p = 0 everywhere), with the
+// shear field u = U sin(2 pi y) or the odd-even mode u = U (-1)^k of the layers k; returns the
+// ratio of the computed acceleration a_x to nu d2u/dy2 (-nu k^2 u for the sine), the mean over
+// the particles where |u| > U / 2.
+Real laplacian_ratio(int n, ViscousOperator op, bool odd_even = false) {
+    const std::string text = R"(
+[case]
+name = "lattice"
+dimension = 2
+[particles]
+spacing = )" + std::to_string(1.0 / n) +
+                             R"(
+[[fluid]]
+name = "f"
+density = 1.0
+viscosity = 0.01
+sound_speed = 10.0
+hydrostatic = false
+  [[fluid.region]]
+  box = { min = [0.0, 0.0], max = [1.0, 1.0] }
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+periodic = [true, true]
+[time]
+end = 1.0
+)";
+    const CaseSpec spec = parse_case(text, "lattice.toml");
+    auto scene = build_scene<2>(spec);
+    const Real k = 2.0 * std::numbers::pi, dx = spec.spacing;
+    for (Index i = 0; i < scene.particles.size(); ++i) {
+        const Real y = scene.particles.position[i][1];
+        // Lattice points at (k + 1/2) dx: sin(pi y / dx) = (-1)^k.
+        scene.particles.velocity[i] =
+            Vec2d(odd_even ? std::sin(std::numbers::pi * y / dx) : std::sin(k * y), 0.0);
+    }
+    auto s = settings_for(spec.spacing);
+    s.bulk_viscosity = 0.0;
+    s.artificial_viscosity = 0.0;
+    s.density_diffusion = 0.0;
+    s.viscous_operator = op;
+    const Real mu = 0.01, rho0 = 1.0;
+    Sim2 sim(std::move(scene), {FluidMaterial{"f", TaitEos(rho0, 100.0, 7.0), mu}}, s);
+    sim.evaluate_rates();
+    EXPECT_EQ(sim.fallbacks(), 0);
+    const auto& ps = sim.particles();
+    Real sum = 0.0;
+    int count = 0;
+    for (Index i = 0; i < ps.size(); ++i) {
+        const Real u = ps.velocity[i][0];
+        if (std::abs(u) < 0.5)
+            continue;
+        // Odd-even mode: the centred second difference of (-1)^k is -4 u / dx^2.
+        const Real lap = odd_even ? -4.0 * u / (dx * dx) : -k * k * u;
+        sum += sim.acceleration()[i][0] / (mu / rho0 * lap);
+        ++count;
+    }
+    EXPECT_GT(count, n * n / 4);
+    return sum / count;
+}
+
+} // namespace
+
+// The discrete second moment M = -(1/2) sum_j V_j (dW/dr / r) |x_ij|^4 / (|x_ij|^2 + 0.01 h^2) of a
+// square lattice at h = 1.3 dx, the limit of the plain Morris Laplacian of a smooth field as
+// dx -> 0 at fixed h / dx (1 in the continuum with eta = 0; docs/formulation.md, Sec. 4).
+// With odd_even, instead the plain Morris sum for u = (-1)^b over the centred second difference
+// -4 u / dx^2: -(dx^2 / 2) sum_j V_j (dW/dr / r) |x_ij|^2 / (|x_ij|^2 + 0.01 h^2) (1 - (-1)^b).
+Real lattice_moment(bool odd_even = false) {
+    const Real dx = 1.0, h = 1.3 * dx, eta2 = 0.01 * h * h;
+    const WendlandC2<2> w(h);
+    Real m = 0.0;
+    for (int a = -3; a <= 3; ++a)
+        for (int b = -3; b <= 3; ++b) {
+            const Real r2 = (a * a + b * b) * dx * dx;
+            if (!(r2 > 0.0))
+                continue;
+            const Real f = dx * dx * w.sample(std::sqrt(r2)).dw_over_r * r2 / (r2 + eta2);
+            m -= odd_even ? 0.5 * dx * dx * f * (b % 2 == 0 ? 0.0 : 2.0) : 0.5 * f * r2;
+        }
+    return m;
+}
+
+// a / (nu u'') for u = sin(2 pi y) at n = 16, 32, 64 points per wavelength. All three operators
+// are second order on the lattice (the leading error is the fourth moment, (k h)^2, of the
+// Taylor series of u); the MLS and normalised Morris operators tend to 1, plain Morris to the
+// lattice moment M (0.9627 here: -2.6 % from the lattice quadrature of the kernel's second
+// moment, -1.1 % from the 0.01 h^2 in the denominator). Measured (this test's output): orders
+// 1.953, 1.985, 1.985; Richardson limits 0.99996, 0.96268 (M = 0.96268), 0.999997. Asserted:
+// the order within 0.2 of 2, and the limit within 1e-3 (the next term, (k h)^4 at n = 32, is
+// 1e-4) of 1 or M.
+TEST(ViscousOperator, LaplacianOfAShearWaveOnALatticeIsSecondOrder) {
+    const Real M = lattice_moment();
+    for (auto op : {ViscousOperator::Mls, ViscousOperator::Morris,
+                    ViscousOperator::MorrisNormalised}) {
+        const Real r16 = laplacian_ratio(16, op), r32 = laplacian_ratio(32, op),
+                   r64 = laplacian_ratio(64, op);
+        const Real order = std::log2(std::abs((r16 - r32) / (r32 - r64)));
+        const Real limit = r64 + (r64 - r32) / 3.0; // Richardson, second order
+        std::printf("[ laplacian ] operator %d: a / (nu u'') = %.6f %.6f %.6f (n = 16, 32, 64), "
+                    "observed order %.3f, extrapolated %.6f (lattice moment %.6f)\n",
+                    static_cast<int>(op), r16, r32, r64, order, limit, M);
+        EXPECT_NEAR(order, 2.0, 0.2);
+        EXPECT_NEAR(limit, op == ViscousOperator::Morris ? M : 1.0, 1e-3);
+    }
+}
+
+// The odd-even mode u = (-1)^k of the particle layers (the zigzag of the Poiseuille profile,
+// docs/validation.md): the symmetric MLS gradient of it is zero on a lattice, so the nested
+// MLS operator exerts no force on it at all (to round-off); the pairwise operators damp it at
+// a rate of the order of the centred second difference: exactly the lattice sum of (8) for that
+// mode (measured 0.825 of it), over M for the normalised operator (0.857).
+TEST(ViscousOperator, OddEvenModeOfTheLayersIsSeenOnlyByThePairwiseOperators) {
+    const Real expected = lattice_moment(true), M = lattice_moment();
+    for (auto op : {ViscousOperator::Mls, ViscousOperator::Morris,
+                    ViscousOperator::MorrisNormalised}) {
+        const Real r = laplacian_ratio(32, op, true);
+        std::printf("[ odd-even ] operator %d: a / (nu * second difference) = %.6f (lattice sum "
+                    "%.6f)\n",
+                    static_cast<int>(op), r, expected);
+        if (op == ViscousOperator::Mls)
+            EXPECT_LT(std::abs(r), 1e-9);
+        else
+            EXPECT_NEAR(r, op == ViscousOperator::Morris ? expected : expected / M, 1e-9);
     }
 }

@@ -15,6 +15,10 @@ enum class MlsWeighting { Classical /* W, eq. (6) */, VolumeWeighted /* W_V, eq.
 enum class MlsDerivative { Full, Diffuse };
 enum class WallCondition { FreeSlip, NoSlip };
 enum class StabilisationMode { Stabilised, Paper };
+/// The viscous force: the paper's nested MLS gradients (stress (11) in momentum (9)), the
+/// pairwise Laplacian of Morris, Fox & Zhu (1997), eq. (8), or that Laplacian divided by the
+/// discrete second moment of the kernel gradient (docs/formulation.md, Sec. 4).
+enum class ViscousOperator { Mls, Morris, MorrisNormalised };
 
 /// A source location in a case file, kept so that late checks (geometry) can still name it.
 struct SourceRef {
@@ -168,6 +172,7 @@ struct CaseSpec {
     int jitter_seed = 0;
 
     std::array<double, 3> gravity{0, -9.81, 0};
+    ViscousOperator viscous_operator = ViscousOperator::Mls;
     std::vector<FluidSpec> fluids;
     WallSpec walls;
     DomainSpec domain;

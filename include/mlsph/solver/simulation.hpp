@@ -5,6 +5,16 @@
 //   momentum (9)  m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j) + m_i g   (sign: see docs)
 //   motion (10)   dx_i/dt = sum_j v_j N_j(x_i)
 //   stress (11)   sigma = -(p + q) I + 2 mu (D - tr(D)/3 I),  q = -alpha rho c0 h div v
+// or, with viscous_operator = Morris, the viscous part of (11) replaced by the pairwise
+// Laplacian of Morris, Fox & Zhu, "Modeling low Reynolds number incompressible flows using SPH",
+// J. Comput. Phys. 136 (1997) 214-226, eq. (8):
+//   (1/rho div(mu grad v))_i = sum_j m_j (mu_i + mu_j) x_ij . grad_i W_ij v_ij
+//                                    / (rho_i rho_j (|x_ij|^2 + 0.01 h^2)),
+// x_ij = x_i - x_j, v_ij = v_i - v_j; no dimension factor (Brookshaw's factor 2 is the same in
+// 2D and 3D; docs/formulation.md, Sec. 4, derives the sign and the consistency). MorrisNormalised
+// divides each pair by the mean of the two particles' discrete second moments
+// M_i = -(1/d) sum_j V_j x_ij . grad_i W_ij |x_ij|^2 / (|x_ij|^2 + 0.01 h^2) (1 in the continuum),
+// which removes the lattice-quadrature and 0.01 h^2 bias of (8) (-3.7 % at h = 1.3 dx).
 //   EOS (12)      gauge Tait form (TaitEos)
 // with fixed wall particles that take part in the MLS fits (pressure and velocity extrapolated
 // from the fluid, Adami, Hu & Adams 2012, eqs. (22)-(27)), and Monaghan's predictor-corrector.
@@ -52,6 +62,7 @@ struct SolverSettings {
     MlsSettings mls;
     WallCondition wall_condition = WallCondition::FreeSlip;
     Real wall_pressure_floor = 0.0;
+    ViscousOperator viscous_operator = ViscousOperator::Mls; ///< physics.viscous_operator
     Real bulk_viscosity = 0.05;       ///< alpha
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
@@ -409,6 +420,7 @@ private:
         stress_.assign(static_cast<std::size_t>(n), MatD::Zero());
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
         mu_.assign(static_cast<std::size_t>(n), 0.0);
+        moment_.assign(static_cast<std::size_t>(n), 1.0);
     }
 
     // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
@@ -511,13 +523,18 @@ private:
         const Index n = ps_.size();
         const Real h = s_.h;
         const Real alpha = s_.bulk_viscosity;
+        // The viscous stress in (11) (nested MLS gradients) or the pairwise Morris term in pass 2.
+        const bool mls_viscous = Viscous && s_.viscous_operator == ViscousOperator::Mls;
+        const bool morris = Viscous && s_.viscous_operator != ViscousOperator::Mls;
+        const bool normalise = Viscous && s_.viscous_operator == ViscousOperator::MorrisNormalised;
+        const Real eta2 = 0.01 * h * h;
         // Pass 1: velocity divergence (and gradient), then the stress of every particle.
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (!active_[i])
                 continue;
             const VecD vi = vel_kin_[i];
-            Real div = 0.0;
+            Real div = 0.0, moment = 0.0;
             MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
                 if (mls_.dWr[p] == 0.0) // in the skin, beyond the support: grad N_j = 0
@@ -525,10 +542,19 @@ private:
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
                 div += dv.dot(mls_.dN[p]);
-                if constexpr (Viscous)
-                    L.noalias() += dv * mls_.dN[p].transpose();
+                if constexpr (Viscous) {
+                    if (mls_viscous)
+                        L.noalias() += dv * mls_.dN[p].transpose();
+                    if (normalise && j != i) {
+                        const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
+                                            .squaredNorm();
+                        moment -= ps_.volume[j] * mls_.dWr[p] * r2 * r2 / (r2 + eta2);
+                    }
+                }
             }
             div_[i] = div;
+            if (normalise) // at most a factor 2: the half-space value of a flat free surface
+                moment_[i] = std::max(moment / Dim, 0.5);
             Real pq = ps_.pressure[i];
             if (s_.clip_tension && ps_.kind[i] == ParticleKind::Fluid)
                 pq = std::max(pq, 0.0);
@@ -537,7 +563,7 @@ private:
                 pq += -alpha * ps_.density[i] * eos.sound_speed() * h * div;
             }
             MatD sigma = -pq * MatD::Identity();
-            if constexpr (Viscous) {
+            if (mls_viscous) {
                 const MatD D = 0.5 * (L + L.transpose());
                 sigma += 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
             }
@@ -546,7 +572,6 @@ private:
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity;
-        const Real eta2 = 0.01 * h * h;
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid) {
@@ -569,7 +594,7 @@ private:
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
                 xd += mls_.N[p] * vel_kin_[j];
-                if (j == i || (alpha_av <= 0.0 && delta <= 0.0))
+                if (j == i || (alpha_av <= 0.0 && delta <= 0.0 && !morris))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient of the MLS
                 // pass.
@@ -594,6 +619,19 @@ private:
                                        (0.5 * (rho_i + rho_j));
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
                     f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
+                }
+                if (morris) {
+                    // Morris et al. (1997), eq. (8), times m_i: m_i m_j / (rho_i rho_j) = V_i V_j,
+                    // symmetric in i, j like (mu_i + mu_j) and x_ij . grad_i W_ij = dW/dr |x_ij|,
+                    // so the pair force is antisymmetric (linear momentum kept) but along v_ij,
+                    // not x_ij (angular momentum not kept exactly). dW/dr < 0: the force pulls
+                    // v_i towards v_j. A wall neighbour enters with its volume, its extrapolated
+                    // mu_ and its mirrored velocity (no slip: -v~, so the wall surface is at rest).
+                    Real k = ps_.volume[i] * ps_.volume[j] * (mu_[i] + mu_[j]) * dwr * r2 * inv_r2;
+                    if (normalise) // symmetric in i, j for fluid pairs; a wall row's moment is
+                                   // truncated by the wall's outer edge: i's alone is used
+                        k *= wall ? 1.0 / moment_[i] : 2.0 / (moment_[i] + moment_[j]);
+                    f.noalias() += k * (vel_kin_[i] - vel_kin_[j]);
                 }
                 const bool same = !multi_fluid_ || ps_.fluid[j] == fi;
                 if (delta > 0.0 && !wall && (same || s_.density_diffusion_interfaces)) {
@@ -743,6 +781,7 @@ private:
     std::vector<Real> rho_floor_; ///< per fluid: the density of zero gauge pressure
     std::int64_t active_built_ = -1;
     std::vector<Real> drho_, div_, mu_;
+    std::vector<Real> moment_; ///< second moment of the kernel gradient (MorrisNormalised)
     std::vector<MatD> stress_;
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;

@@ -9,6 +9,8 @@
 //   walls             wall pressure and mirrored velocity extrapolated from the fluid
 //   rates_inviscid    the rate passes: divergence and stress, then momentum, mass, motion
 //   rates_viscous     the same with the velocity gradient and the deviatoric stress
+//   rates_viscous_morris[_normalised]  the viscous passes with the pairwise Morris operator
+//                     instead (physics.viscous_operator), plain or normalised
 //   evaluate          Simulation::evaluate_rates without a rebuild: eos + MLS + walls + rates
 //   step / step_noskin  one Simulation::step (two evaluations, predictor, corrector, walls,
 //                     rebuilds as the run needs them), with the solver's skin and with none
@@ -169,6 +171,19 @@ void bm_rates(benchmark::State& state) {
     set_counters(state, sim, true);
 }
 
+void bm_rates_operator(benchmark::State& state, ViscousOperator op) {
+    setup_threads(state);
+    Sim& sim = scene(static_cast<int>(state.range(0)));
+    sim.set_viscous_operator(op);
+    for (auto _ : state) {
+        sim.evaluate_pair_rates<true>();
+        benchmark::DoNotOptimize(sim.acceleration().data());
+        benchmark::ClobberMemory();
+    }
+    sim.set_viscous_operator(ViscousOperator::Mls); // the shared scene's own setting
+    set_counters(state, sim, true);
+}
+
 void bm_evaluate(benchmark::State& state) {
     setup_threads(state);
     Sim& sim = scene(static_cast<int>(state.range(0)));
@@ -232,6 +247,10 @@ int main(int argc, char** argv) {
         args(benchmark::RegisterBenchmark("walls", bm_walls));
         args(benchmark::RegisterBenchmark("rates_inviscid", bm_rates<false>));
         args(benchmark::RegisterBenchmark("rates_viscous", bm_rates<true>));
+        args(benchmark::RegisterBenchmark("rates_viscous_morris", bm_rates_operator,
+                                          ViscousOperator::Morris));
+        args(benchmark::RegisterBenchmark("rates_viscous_morris_normalised", bm_rates_operator,
+                                          ViscousOperator::MorrisNormalised));
         args(benchmark::RegisterBenchmark("evaluate", bm_evaluate));
         args(benchmark::RegisterBenchmark("step", bm_step, true));
         args(benchmark::RegisterBenchmark("step_noskin", bm_step, false));

@@ -1124,7 +1124,7 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_bool(c, *t, p, "density_diffusion_interfaces", st.density_diffusion_interfaces);
     read_int(c, *t, p, "density_reinit_interval", st.density_reinit_interval, 0,
              std::numeric_limits<int>::max(), ">= 0");
-    read_number(c, *t, p, "shifting", st.shifting, non_negative);
+    read_number(c, *t, p, "shifting", st.shifting, Range{0.0, 10.0, false, false});
 }
 
 void read_time(Ctx& c, const toml::table& root, CaseSpec& s) {

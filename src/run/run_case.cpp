@@ -44,6 +44,7 @@ SolverSettings solver_settings(const CaseSpec& spec) {
     s.bulk_viscosity = paper ? 0.0 : spec.stabilisation.bulk_viscosity;
     s.density_diffusion = paper ? 0.0 : spec.stabilisation.density_diffusion;
     s.density_diffusion_interfaces = spec.stabilisation.density_diffusion_interfaces;
+    s.shifting = paper ? 0.0 : spec.stabilisation.shifting;
     s.artificial_viscosity = paper ? 0.0 : spec.stabilisation.artificial_viscosity;
     s.clip_tension = paper ? false : spec.stabilisation.tension_clip;
     s.cfl = spec.time.cfl;
@@ -1016,10 +1017,6 @@ RunSummary run_case(const CaseSpec& spec, const RunOptions& options, std::ostrea
                     std::ostream& err) {
     // Parsed and range-checked, but not implemented yet: refuse rather than ignore them.
     std::vector<Diagnostic> unsupported;
-    if (spec.stabilisation.shifting != 0.0)
-        unsupported.push_back({spec.source_file, 0, "stabilisation.shifting",
-                               fmt::format("{}", spec.stabilisation.shifting),
-                               "particle shifting is not implemented yet; set it to 0"});
     if (spec.stabilisation.density_reinit_interval != 0)
         unsupported.push_back(
             {spec.source_file, 0, "stabilisation.density_reinit_interval",

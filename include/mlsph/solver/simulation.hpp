@@ -7,7 +7,7 @@
 //   stress (11)   sigma = -(p + q) I + 2 mu (D - tr(D)/3 I),  q = -alpha rho c0 h div v
 // or, with viscous_operator = Morris, the viscous part of (11) replaced by the pairwise
 // Laplacian of Morris, Fox & Zhu, "Modeling low Reynolds number incompressible flows using SPH",
-// J. Comput. Phys. 136 (1997) 214-226, eq. (8):
+// J. Comput. Phys. 136 (1997) 214-226 (the viscous term of their momentum equation):
 //   (1/rho div(mu grad v))_i = sum_j m_j (mu_i + mu_j) x_ij . grad_i W_ij v_ij
 //                                    / (rho_i rho_j (|x_ij|^2 + 0.01 h^2)),
 // x_ij = x_i - x_j, v_ij = v_i - v_j; no dimension factor (Brookshaw's factor 2 is the same in
@@ -16,6 +16,10 @@
 // M_i = -(1/d) sum_j V_j x_ij . grad_i W_ij |x_ij|^2 / (|x_ij|^2 + 0.01 h^2) (1 in the continuum),
 // which removes the lattice-quadrature and 0.01 h^2 bias of (8) (-3.7 % at h = 1.3 dx).
 //   EOS (12)      gauge Tait form (TaitEos)
+// Optional particle shifting (stabilisation.shifting = A): after each step, fluid particle i moves
+// by dr_i = -A h |v_i| dt grad C_i, grad C_i = sum_j V_j (1 + 0.2 (W_ij / W(dx))^4) grad_i W_ij
+// (Lind, Xu, Stansby & Rogers 2012, J. Comput. Phys. 231, 1499; coefficient form of Skillen et
+// al. 2013), not where the kernel sum C_i < 0.9 (a free surface) and at most 0.1 dx per step.
 // with fixed wall particles that take part in the MLS fits (pressure and velocity extrapolated
 // from the fluid, Adami, Hu & Adams 2012, eqs. (22)-(27)), and Monaghan's predictor-corrector.
 // Every loop gathers into the particle it updates, so results do not depend on the thread
@@ -67,6 +71,7 @@ struct SolverSettings {
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
+    Real shifting = 0.0;              ///< A of the particle shifting; 0 = off
     bool density_diffusion_interfaces = false; ///< across fluids, on the pressure
     Real cfl = 0.25, viscous_cfl = 0.125, force_cfl = 0.25;
     Real max_dt = 1.0;
@@ -138,6 +143,9 @@ public:
     std::int64_t fallback_total() const { return fallback_total_; }
     Real min_dt_seen() const { return min_dt_seen_; }
     bool viscous() const { return viscous_; }
+    /// Per particle, the discrete second moment M_i of the normalised Morris operator at the last
+    /// evaluation (1 for the other operators).
+    const std::vector<Real>& viscous_moments() const { return moment_; }
     /// Rows that take part in the rates (fluid, or wall with fluid within reach of the table).
     const std::vector<std::uint8_t>& active_rows() const { return active_; }
 
@@ -152,6 +160,9 @@ public:
     void evaluate_pair_rates() {
         rates<Viscous>();
     }
+    /// Selects the viscous operator of the later evaluations (the micro-benchmarks compare them
+    /// on one scene).
+    void set_viscous_operator(ViscousOperator op) { s_.viscous_operator = op; }
 
     /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
     Real min_wall_distance() const {
@@ -249,6 +260,8 @@ public:
             ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho_[i]);
             ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot_[i]);
         }
+        if (s_.shifting > 0.0)
+            shift_particles(dt);
         enforce_walls();
         time_ += dt;
         ++steps_;
@@ -421,6 +434,7 @@ private:
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
         mu_.assign(static_cast<std::size_t>(n), 0.0);
         moment_.assign(static_cast<std::size_t>(n), 1.0);
+        grad_c_.assign(static_cast<std::size_t>(n), VecD::Zero());
     }
 
     // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
@@ -572,6 +586,8 @@ private:
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity;
+        const bool shift = s_.shifting > 0.0;
+        const Real w_dx = shift ? kernel_.value(s_.dx) : 1.0;
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid) {
@@ -580,8 +596,8 @@ private:
                 xdot_[i].setZero();
                 continue;
             }
-            VecD f = VecD::Zero(), xd = VecD::Zero();
-            Real diff = 0.0;
+            VecD f = VecD::Zero(), xd = VecD::Zero(), gc = VecD::Zero();
+            Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
             const std::int32_t fi = ps_.fluid[i];
             const auto& eos = fluids_[fi].eos;
             const Real rho_i = ps_.density[i];
@@ -594,7 +610,7 @@ private:
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
                 xd += mls_.N[p] * vel_kin_[j];
-                if (j == i || (alpha_av <= 0.0 && delta <= 0.0 && !morris))
+                if (j == i || (alpha_av <= 0.0 && delta <= 0.0 && !morris && !shift))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient of the MLS
                 // pass.
@@ -633,6 +649,12 @@ private:
                         k *= wall ? 1.0 / moment_[i] : 2.0 / (moment_[i] + moment_[j]);
                     f.noalias() += k * (vel_kin_[i] - vel_kin_[j]);
                 }
+                if (shift) {
+                    const Real w = kernel_.value(std::sqrt(r2));
+                    const Real q = w / w_dx, q2 = q * q;
+                    csum += ps_.volume[j] * w;
+                    gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;
+                }
                 const bool same = !multi_fluid_ || ps_.fluid[j] == fi;
                 if (delta > 0.0 && !wall && (same || s_.density_diffusion_interfaces)) {
                     // Molteni & Colagrossi (2009) / Antuono et al. (2010) diffusion, hydrostatic
@@ -660,6 +682,25 @@ private:
             acc_[i] = f / ps_.mass[i] + g_;
             drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
             xdot_[i] = xd;
+            if (shift) // a truncated support (free surface): no shift, it would push outwards
+                grad_c_[i] = csum < 0.9 ? VecD::Zero() : gc;
+        }
+    }
+
+    // Particle shifting (see the header): grad C of the half-step evaluation, the velocity of the
+    // new state; the fields are not corrected for the shift (docs/formulation.md, Sec. 7).
+    void shift_particles(Real dt) {
+        const Index n = ps_.size();
+        const Real a = s_.shifting * s_.h * dt, cap = 0.1 * s_.dx;
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            VecD dr = -(a * ps_.velocity[i].norm()) * grad_c_[i];
+            const Real len = dr.norm();
+            if (len > cap)
+                dr *= cap / len;
+            ps_.position[i] = domain_.wrap(ps_.position[i] + dr);
         }
     }
 
@@ -782,6 +823,7 @@ private:
     std::int64_t active_built_ = -1;
     std::vector<Real> drho_, div_, mu_;
     std::vector<Real> moment_; ///< second moment of the kernel gradient (MorrisNormalised)
+    std::vector<VecD> grad_c_; ///< gradient of the kernel sum for the shifting
     std::vector<MatD> stress_;
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;

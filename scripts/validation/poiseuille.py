@@ -12,11 +12,14 @@ D, NU, F = 1.0e-3, 1.0e-6, 2.0e-4
 UMAX = F * D * D / (8 * NU)
 TIMES = [0.02, 0.05, 0.1, 1.0]   # s; the slowest mode decays as exp(-pi^2 nu t / d^2): 5e-5 at 1 s
 TARGET = 0.01
-# Fast variant (d/dx = 20): measured steady L2 error 9.0 % (this script, --quick; an odd-even
-# zigzag between particle layers, docs/validation.md). Free-slip walls (no drag) would give a
-# plug flow growing as F t, an error of several hundred per cent at 1 s; the limit is twice the
-# measured value.
-QUICK_LIMIT = 0.18
+# Fast variant (d/dx = 20, the case file's normalised Morris operator): measured steady L2 error
+# 0.41 % (this script, --quick); the MLS operator gives 9.0 % there (an odd-even zigzag between
+# particle layers), the plain Morris operator 3.2 % (its lattice bias, docs/formulation.md), and
+# free-slip walls (no drag) a plug flow growing as F t, several hundred per cent at 1 s. The
+# limit is twice the measured value: it catches a lost normalisation or a broken wall term.
+QUICK_LIMIT = 0.008
+# The viscous operators compared at the first two resolutions (the case file uses the first).
+OPERATORS = ["morris_normalised", "mls", "morris"]
 
 
 def series(y, t, terms=50):
@@ -28,6 +31,21 @@ def series(y, t, terms=50):
     return u
 
 
+def lattice_moment(h_over_dx=1.3):
+    """-(1/2) sum_j V_j (dW/dr / r) r^4 / (r^2 + 0.01 h^2) of Wendland C2 on a square lattice: the
+    factor by which the plain Morris Laplacian misses (docs/formulation.md, Sec. 4)."""
+    h, m = h_over_dx, 0.0
+    for a in range(-3, 4):
+        for b in range(-3, 4):
+            r2 = float(a * a + b * b)
+            q = math.sqrt(r2) / h
+            if r2 == 0 or q >= 2:
+                continue
+            dwr = -5 * 7 / (4 * math.pi * h ** 2) * (1 - q / 2) ** 3 / h ** 2  # (dW/dr) / r
+            m -= 0.5 * dwr * r2 * r2 / (r2 + 0.01 * h * h)
+    return m
+
+
 def resolutions():
     return [20] if OPT.quick else [20, 40, 80]
 
@@ -36,7 +54,12 @@ def runs():
     out = []
     for k, n in enumerate(resolutions()):
         sets = [f"particles.spacing={D / n:.10g}"]
-        out.append(Run("poiseuille", f"n{n}", CASE, sets, n=n, variant="W-full"))
+        out.append(Run("poiseuille", f"n{n}", CASE, sets, n=n, variant="W-full", op=OPERATORS[0]))
+        if k <= 1 and not OPT.quick:
+            for op in OPERATORS[1:]:
+                out.append(Run("poiseuille", f"n{n}-{op}", CASE,
+                               sets + [f"physics.viscous_operator={op}"], n=n, variant=f"op {op}",
+                               op=op))
         if k == 0 and not OPT.quick:
             for lab, w, d in variants()[1:]:
                 out.append(Run("poiseuille", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
@@ -77,9 +100,20 @@ def analyse(rs, figdir):
                        "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
     ns = [r.meta["n"] for r in main]
     order_rows = [[f"{a} / {b}", fmt(observed_order(err[a], err[b], b / a))] for a, b in zip(ns, ns[1:])]
+    op_rows = []
+    for r in sorted([r for r in rs if "op" in r.meta and (r.meta["variant"] == "W-full"
+                                                         or r.meta["variant"].startswith("op "))],
+                    key=lambda r: (OPERATORS.index(r.meta["op"]), r.meta["n"])):
+        if r.meta["n"] > 40:
+            continue
+        s = r.summary()
+        op_rows.append([f"`{r.meta['op']}`", fmt(r.meta["n"]), pct(l2(r, TIMES[-1])[0]),
+                        pct(zigzag(r, TIMES[-1])),
+                        "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                        fmt(s["wall_seconds"], 3), fmt(s["particle_steps_per_second"], 3)])
     var_rows = []
     for r in rs:
-        if r.meta["n"] == ns[0]:
+        if r.meta["n"] == ns[0] and not r.meta["variant"].startswith("op "):
             s = r.summary()
             var_rows.append([r.meta["variant"], fmt(r.meta["n"]), pct(l2(r, TIMES[-1])[0]),
                              "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
@@ -113,7 +147,9 @@ def analyse(rs, figdir):
     setup = (f"Channel d = {D * 1e3:g} mm between no-slip walls (`walls.condition = \"no_slip\"`, "
              f"three layers), periodic in x over 0.5 d, water rho0 = 1000 kg/m3, nu = {NU:g} m2/s, "
              f"at rest at t = 0 and driven by the body force F = {F:g} m/s2 along x "
-             f"(`physics.gravity`), u_max = F d^2 / (8 nu) = {UMAX:g} m/s; c0 = 100 u_max, no "
+             f"(`physics.gravity`), u_max = F d^2 / (8 nu) = {UMAX:g} m/s; viscous term: the "
+             f"normalised pairwise Morris operator (`physics.viscous_operator = \"{OPERATORS[0]}\"`, "
+             f"docs/formulation.md, Sec. 4); c0 = 100 u_max, no "
              f"density diffusion (the case file says why). Error: sqrt(mean((u - u_series)^2)) / "
              f"u_max over the fluid particles at the HDF5 frames nearest t = "
              f"{', '.join(f'{t:g}' for t in TIMES)} s; series of analytic-benchmarks.md with 50 "
@@ -125,18 +161,25 @@ def analyse(rs, figdir):
                                                                   "wall time [s]"], rows=rows),
                         dict(title="Observed order (steady profile)", columns=["d/dx", "order"],
                              rows=order_rows),
+                        dict(title="Viscous operators (`physics.viscous_operator`; the case file "
+                                   "uses the first)",
+                             columns=["operator", "d/dx", "steady L2 error", "odd-even amplitude",
+                                      "run", "wall time [s]", "particle-steps/s"], rows=op_rows),
                         dict(title=f"MLS variants at d/dx = {ns[0]}",
                              columns=["variant", "d/dx", "steady L2 error", "run", "wall time [s]"],
                              rows=var_rows)],
                 targets=targets, checks=checks, notes=[
-                    "Where the profile departs from the series it does so as an odd-even zigzag "
-                    "between particle layers (column 'odd-even amplitude'). This is a limit of the "
-                    "model, not of the wall condition: the viscous force is the nodal quadrature "
-                    "of the MLS gradient of a stress that is itself an MLS gradient (eqs. (9), (11)), "
-                    "and on a regular lattice the symmetric MLS gradient of the 2 dx mode "
-                    "(-1)^k is zero, so that mode feels no viscosity. The pairwise artificial "
-                    "viscosity would damp it, but it scales with c0 h and is negligible here. A "
-                    "cure is a solver change inside the rate loop (a pairwise Laplacian viscous "
-                    "term as in Morris, Fox & Zhu 1997, in place of or added to the nested MLS "
-                    "gradients); it is described here, not made (docs/validation.md)."],
+                    "With the paper's viscous term (`mls`) the profile departs from the series as "
+                    "an odd-even zigzag between particle layers (column 'odd-even amplitude'): the "
+                    "viscous force is the nodal quadrature of the MLS gradient of a stress that is "
+                    "itself an MLS gradient (eqs. (9), (11)), and on a regular lattice the "
+                    "symmetric MLS gradient of the 2 dx mode (-1)^k is zero, so that mode feels no "
+                    "viscosity (the pairwise artificial viscosity would damp it, but it scales with "
+                    "c0 h and is negligible here). The pairwise Morris operator sees the mode; as "
+                    "printed (`morris`) it is a viscosity too small by the lattice sum of the "
+                    f"kernel's second moment ({lattice_moment():.4f} at h = 1.3 dx, docs/formulation.md, Sec. 4), "
+                    "an error that does not fall with dx at fixed h / dx; normalised by that sum "
+                    "(`morris_normalised`) it converges. The odd-even amplitude of the exact "
+                    "profile itself is F dx^2 / (2 nu) / u_max = 4 (dx / d)^2: 1 % at d/dx = 20, "
+                    "0.25 % at 40."],
                 ran=", ".join(f"d/dx = {r.meta['n']} to t = {r.reached():g} s" for r in main))

@@ -29,8 +29,31 @@ def _table(t):
     return out + [""]
 
 
+def _previous(path, cases):
+    """The summary rows and sections of the report already at path, by case, for the cases
+    without a result.json in OUT: an OUT that holds only some cases (another worktree, a cleaned
+    directory) updates those and keeps the others as they were, instead of 'not run'."""
+    rows, sections = {}, {}
+    if not os.path.exists(path):
+        return rows, sections
+    with open(path) as f:
+        text = f.read()
+    titles = {importlib.import_module("validation." + c).TITLE: c for c in cases}
+    for ln in text.split("\n"):
+        for t, c in titles.items():
+            if ln.startswith(f"| {t} |"):
+                rows.setdefault(c, []).append(ln)
+    parts = text.split("\n## ")
+    for part in parts[1:]:
+        head = part.split("\n", 1)[0].strip()
+        if head in titles:
+            sections[titles[head]] = ("## " + part).rstrip("\n").split("\n") + [""]
+    return rows, sections
+
+
 def write(path, figdir, cases):
     rel_fig = os.path.relpath(figdir, os.path.dirname(path))
+    old_rows, old_sections = _previous(path, cases)
     results = {}
     for c in cases:
         p = os.path.join(OPT.out, c, "result.json")
@@ -60,10 +83,19 @@ def write(path, figdir, cases):
          "and short variant with `scripts/validate --quick` (the fast ctests); the full variants are "
          "also ctests with the label `validation`: `ctest --preset validation` "
          "(the default test preset excludes that label).", ""]
+    kept = [importlib.import_module("validation." + c).TITLE for c in cases
+            if c not in results and c in old_sections
+            and importlib.import_module("validation." + c).IMPLEMENTED]
+    if kept:
+        L[-1:-1] = ["- kept as they were in the previous report, with its commits (no result of "
+                    "theirs in this output directory): " + "; ".join(kept) + ";"]
     L += ["## Summary", "", "| case | resolutions actually run | target | result | met |", "|---|---|---|---|---|"]
     for c in cases:
         m = importlib.import_module("validation." + c)
         r = results.get(c)
+        if r is None and c in old_rows and m.IMPLEMENTED:
+            L += old_rows[c]
+            continue
         if r is None:
             L.append(f"| {m.TITLE} | {'not implemented yet' if not m.IMPLEMENTED else 'not run'} | | | |")
             continue
@@ -81,6 +113,9 @@ def write(path, figdir, cases):
     for c in cases:
         m = importlib.import_module("validation." + c)
         r = results.get(c)
+        if r is None and c in old_sections and m.IMPLEMENTED:
+            L += old_sections[c]
+            continue
         L += [f"## {m.TITLE}", ""]
         if r is None:
             L += [m.NOT_RUN if hasattr(m, "NOT_RUN") else

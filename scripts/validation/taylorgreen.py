@@ -12,10 +12,23 @@ RE, U = 100.0, 1.0
 B = -8 * math.pi ** 2 / RE
 T_END = 0.5
 TARGET = 0.005
-# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 7.1 % (this script, --quick).
-# Without viscosity the error at 0.2 s would be 1 - e^{0.2 b} = 14.6 %; a broken periodic seam
-# or MLS gradient gives errors of order one. The limit lies between the two.
+# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 7.1 % with the first case file
+# (MLS viscous term, artificial viscosity 0.05, no shifting; this script, --quick), QUICK_LIMIT
+# below for the current one (the run's own value is in the quick report). Without viscosity the
+# error at 0.2 s would be 1 - e^{0.2 b} = 14.6 %; a broken periodic seam or MLS gradient gives
+# errors of order one. The limit lies between the two.
 QUICK_LIMIT = 0.10
+# Variants at the first resolution: (label, overrides). The case file: normalised Morris
+# operator, no artificial viscosity, shifting 3 (docs/formulation.md, Secs. 4 and 7).
+VARIANTS = [("op mls", ["physics.viscous_operator=mls"]),
+            ("op morris", ["physics.viscous_operator=morris"]),
+            ("artificial viscosity 0.02", ["stabilisation.artificial_viscosity=0.02"]),
+            ("artificial viscosity 0.05", ["stabilisation.artificial_viscosity=0.05"]),
+            ("shifting 1", ["stabilisation.shifting=1"]),
+            ("shifting 0", ["stabilisation.shifting=0"]),
+            ("first case file (mls, av 0.05, no shifting)",
+             ["physics.viscous_operator=mls", "stabilisation.artificial_viscosity=0.05",
+              "stabilisation.shifting=0"])]
 
 
 def resolutions():
@@ -31,7 +44,9 @@ def runs():
             for lab, w, d in variants()[1:]:
                 out.append(Run("taylorgreen", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
                                T_end=T, variant=lab))
-        if not OPT.quick and n <= 100:
+            for j, (lab, more) in enumerate(VARIANTS):
+                out.append(Run("taylorgreen", f"n{n}-v{j}", CASE, sets + more, n=n, T_end=T,
+                               variant=lab))
             # The record of the first set-up, without background pressure (the absolute
             # pressure negative in half the box): it stopped at t = 0.40 s at 100 x 100.
             out.append(Run("taylorgreen", f"n{n}-pb0", CASE, sets + ["fluid[0].background_pressure=0"],
@@ -61,6 +76,19 @@ def decay(run):
     return float(np.polyfit(c["time"], np.log(c["max_speed"]), 1)[0])
 
 
+def disorder(run):
+    """Largest relative drift of the total volume sum m / rho (CSV) and the smallest distance
+    between two particles at the last frame, over dx."""
+    from scipy.spatial import cKDTree
+    c = run.csv()
+    drift = float(np.max(np.abs(c["volume_fluid"] - c["volume_fluid"][0])) / c["volume_fluid"][0])
+    fr = run.frames()
+    _, d = run.frame_at(fr[-1][0])
+    x = np.mod(d["points"][:, :2], 1.0)
+    dd, _ = cKDTree(x, boxsize=1.0 + 1e-12).query(x, k=2)
+    return drift, float(dd[:, 1].min()) * run.meta["n"]
+
+
 def analyse(rs, figdir):
     main = sorted([r for r in rs if r.meta["variant"] == "W-full"], key=lambda r: r.meta["n"])
     rows, err = [], {}
@@ -69,8 +97,9 @@ def analyse(rs, figdir):
         e, tf = l1(r)
         b = decay(r)
         err[r.meta["n"]] = (e, abs(b - B) / abs(B))
+        dv, nn = disorder(r)
         rows.append([f"{r.meta['n']} x {r.meta['n']}", fmt(s["fluid_particles"]), f"{tf:g}", pct(e),
-                     fmt(b, 4), fmt(B, 4), pct(err[r.meta["n"]][1]),
+                     fmt(b, 4), fmt(B, 4), pct(err[r.meta["n"]][1]), pct(dv), fmt(nn, 3),
                      "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
     ns = [r.meta["n"] for r in main]
     ok = {r.meta["n"]: r.ok() for r in main}  # a run that stopped has no error at t = 0.5 s
@@ -83,8 +112,9 @@ def analyse(rs, figdir):
             c = r.csv()
             ke = c["kinetic_energy"][-1] / c["kinetic_energy"][0] / math.exp(2 * B * c["time"][-1])
             s = r.summary()
+            dv, nn = disorder(r)
             var_rows.append([r.meta["variant"], f"{r.meta['n']} x {r.meta['n']}", pct(l1(r)[0]),
-                             pct(abs(decay(r) - B) / abs(B)), fmt(ke, 3),
+                             pct(abs(decay(r) - B) / abs(B)), fmt(ke, 3), pct(dv), fmt(nn, 3),
                              "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
                              fmt(s["wall_seconds"], 3)])
     p = plt()
@@ -125,40 +155,65 @@ def analyse(rs, figdir):
                                                         if r100.ok() else "no result at t = 0.5 s")))
         checks.append(dict(what="L1 velocity error at 100 x 100", value=e, limit=TARGET, ok=e < TARGET))
     setup = ("Periodic unit square, U = 1 m/s, rho0 = 1, mu = 0.01 Pa s (Re = 100), c0 = 10 m/s, "
-             "gamma = 7, lattice jittered by up to 0.1 dx (`particles.jitter`), exact velocity "
-             "and pressure at the particles from the region's expressions; default stabilised mode "
-             "except the tension clip (off: no free surface). Errors as PySPH's taylor_green.py: "
+             "gamma = 7, background pressure 1 Pa, lattice jittered by up to 0.1 dx "
+             "(`particles.jitter`), exact velocity and pressure at the particles from the region's "
+             "expressions; stabilised mode without the tension clip (no free surface) and without "
+             "the artificial viscosity, normalised Morris viscous operator, particle shifting "
+             "A = 3 (docs/formulation.md, Secs. 4 and 7). Errors as PySPH's taylor_green.py: "
              "L1 = mean(| |u| - |u_e| |) / mean(|u_e|) over the particles at the frame t = 0.5 s; decay "
              "rate: least-squares slope of ln max|u| over the CSV rows (every 5 ms), against "
              f"b = -8 pi^2 / Re = {B:.4f} 1/s. Case file `{CASE}`.")
     pb0 = [r for r in rs if r.meta["variant"].endswith("background 0")]
-    notes = ["The case was first run without a background pressure, the absolute pressure then "
-             "negative in half the box: the largest particle speed showed isolated spikes, and at "
-             "100 x 100 the run stopped itself (rows 'background 0': "
+    byvar = {r.meta["variant"]: r for r in rs if r.meta["n"] == ns[0]}
+
+    def said(lab):
+        r = byvar.get(lab)
+        if r is None:
+            return f"'{lab}' not run"
+        dv, nn = disorder(r)
+        return (f"'{lab}': reached t = {r.reached():.3g} s, exit {r.summary()['exit_code']}, "
+                f"L1 {pct(l1(r)[0])}, volume drift {pct(dv)}, closest pair {nn:.3g} dx")
+
+    h0 = 1.3 / ns[0]
+    notes = ["Why the first set-up (MLS viscous term, artificial viscosity 0.05, no shifting) "
+             "blew up at 100 x 100: the particles move with the flow and the hyperbolic stagnation "
+             "points string them out (column 'closest pair / dx'); the nodal quadrature then lets "
+             "the total volume sum m / rho drift (column 'volume drift'), which lowers the mean "
+             "pressure by rho0 c0^2 times the drift (1 Pa per 1 % here) below the 1 Pa background, "
+             "and the negative absolute pressure collapses the strings into clumps "
+             "(docs/formulation.md, Sec. 7). At " + f"{ns[0]} x {ns[0]}: " + "; ".join(
+                 said(l) for l in ["first case file (mls, av 0.05, no shifting)", "shifting 0",
+                                   "shifting 1", "W-full"])
+             + " (W-full: the case file, shifting 3). The viscous operator does not change this "
+             "(rows 'op mls', 'op morris'); the shifting does.",
+             "The pairwise artificial viscosity adds a numerical viscosity of order alpha c0 h / 8 "
+             f"(Monaghan 1992): at alpha = 0.05 and {ns[0]} x {ns[0]}, "
+             f"{0.05 * 10.0 * h0 / 8:.2g} m2/s, {100 * 0.05 * 10.0 * h0 / 8 / (U / RE):.0f} % of "
+             f"nu = {U / RE:g} m2/s. Measured: " + "; ".join(
+                 said(l) for l in ["artificial viscosity 0.05", "artificial viscosity 0.02",
+                                   "W-full"])
+             + " (W-full: alpha = 0). The physical viscosity damps the interlayer modes here, so "
+             "the case file sets alpha = 0.",
+             "The case was first run without a background pressure (rows 'background 0': "
              + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "
                          f"{r.summary()['exit_code']}" for r in pb0)
-             + "); under negative pressure the usual cause is the tensile instability. The "
-             "case file therefore sets 1 Pa (twice the largest |p| of the vortex), chosen for that "
-             "reason, not from the error against the exact solution. With it: "
-             + "; ".join(f"{r.meta['n']} x {r.meta['n']} reached t = {r.reached():.3g} s, exit "
-                         f"{r.summary()['exit_code']}" for r in main)
-             + (". The positive pressure does not cure the blow-up at 100 x 100: the run's own "
-                "diagnosis is in its summary (a particle whose acceleration diverges), and the "
-                "cause was not found in the time of this work." if not all(r.ok() for r in main)
-                else "."),
-             "The pairwise artificial viscosity of the stabilised default (alpha = 0.05, on all pairs) "
-             "adds a numerical viscosity of order alpha c0 h / 8 (Monaghan 1992), 8e-4 m2/s at "
-             "100 x 100 against nu = 0.01 m2/s: part of the excess decay is this model term, not "
-             "the MLS discretisation."]
+             + "); at 100 x 100 it stopped itself in the report of commit ec141f5. The case "
+             "file sets 1 Pa, twice the largest |p| of the vortex, so that the absolute pressure "
+             "stays positive."]
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Errors",
                              columns=["lattice", "particles", "frame t [s]", "L1 velocity error",
-                                      "decay rate [1/s]", "exact", "decay rate error", "run",
+                                      "decay rate [1/s]", "exact", "decay rate error",
+                                      "volume drift (max)", "closest pair / dx (last frame)", "run",
                                       "wall time [s]"], rows=rows),
                         dict(title="Observed order", columns=["lattice", "L1 error", "decay rate error"],
                              rows=order_rows),
-                        dict(title=f"MLS variants at {ns[0]} x {ns[0]}",
+                        dict(title=f"Variants at {ns[0]} x {ns[0]} (MLS variants, viscous operator, "
+                                   "artificial viscosity, shifting; each changes the case file in "
+                                   "the one named setting)",
                              columns=["variant", "lattice", "L1 velocity error", "decay rate error",
-                                      "KE(t_end) / exact", "run", "wall time [s]"], rows=var_rows)],
+                                      "KE(t_end) / exact", "volume drift (max)",
+                                      "closest pair / dx (last frame)", "run", "wall time [s]"],
+                             rows=var_rows)],
                 targets=targets, checks=checks, notes=notes,
                 ran=", ".join(f"{r.meta['n']} x {r.meta['n']} to t = {r.reached():g} s" for r in main))

@@ -17,6 +17,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -419,4 +420,72 @@ TEST(ViscousOperator, OddEvenModeOfTheLayersIsSeenOnlyByThePairwiseOperators) {
         else
             EXPECT_NEAR(r, op == ViscousOperator::Morris ? expected : expected / M, 1e-9);
     }
+}
+
+// Particle shifting (docs/formulation.md, Sec. 7) on a jittered periodic lattice in uniform
+// translation, where nothing else moves the particles relative to each other (uniform density:
+// p = 0; the MLS interpolation of a constant velocity is exact): with the shift the closest pair
+// opens up towards the lattice spacing, without it the arrangement only translates; the
+// velocities, and so the momentum, are never touched, and a fluid at rest is not shifted.
+TEST(Solver, ShiftingEvensOutAJitteredLatticeAndLeavesTheVelocities) {
+    const std::string text = R"(
+[case]
+name = "shift"
+dimension = 2
+[particles]
+spacing = 0.05
+jitter = 0.3
+[[fluid]]
+name = "f"
+density = 1.0
+sound_speed = 10.0
+hydrostatic = false
+  [[fluid.region]]
+  box = { min = [0.0, 0.0], max = [1.0, 1.0] }
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+periodic = [true, true]
+[time]
+end = 1.0
+)";
+    const CaseSpec spec = parse_case(text, "shift.toml");
+    auto closest = [](const Sim2& sim) {
+        const auto& ps = sim.particles();
+        Real d = std::numeric_limits<Real>::infinity();
+        for (Index i = 0; i < ps.size(); ++i)
+            for (Index j = i + 1; j < ps.size(); ++j) {
+                Vec2d r = ps.position[i] - ps.position[j];
+                for (int k = 0; k < 2; ++k)
+                    r[k] -= std::round(r[k]); // periodic unit square
+                d = std::min(d, r.norm());
+            }
+        return d;
+    };
+    for (Real speed : {1.0, 0.0})
+        for (Real a : {0.0, 3.0}) {
+            auto scene = build_scene<2>(spec);
+            for (Index i = 0; i < scene.particles.size(); ++i)
+                scene.particles.velocity[i] = speed * Vec2d(1.0, 0.5);
+            auto s = settings_for(spec.spacing);
+            s.artificial_viscosity = 0.0;
+            s.bulk_viscosity = 0.0;
+            s.density_diffusion = 0.0;
+            s.shifting = a;
+            s.max_dt = 1.5e-3; // the acoustic step; a fluid at rest would take max_dt
+            Sim2 sim(std::move(scene), {FluidMaterial{"f", TaitEos(1.0, 100.0 / 7.0, 7.0), 0.0}},
+                     s);
+            const Real d0 = closest(sim);
+            for (int k = 0; k < 200; ++k)
+                sim.step();
+            const Real d1 = closest(sim);
+            std::printf("[ shifting ] speed %g A %g: closest pair %.4f dx -> %.4f dx\n", speed, a,
+                        d0 / spec.spacing, d1 / spec.spacing);
+            for (Index i = 0; i < sim.particles().size(); ++i)
+                ASSERT_EQ(sim.particles().velocity[i], speed * Vec2d(1.0, 0.5));
+            if (a > 0.0 && speed > 0.0)
+                EXPECT_GT(d1, d0 + 0.2 * spec.spacing); // measured 0.459 -> 0.950 dx
+            else
+                EXPECT_NEAR(d1, d0, 1e-9 * spec.spacing);
+        }
 }

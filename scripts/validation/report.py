@@ -38,6 +38,12 @@ def _previous(path, cases):
         return rows, sections
     with open(path) as f:
         text = f.read()
+    for ln in text.split("\n"):  # where the kept sections came from
+        if ln.startswith("- commit `"):
+            rows["_commit"] = ln.split("`")[1]
+        if ln.startswith("- the runs were made at commit"):
+            rows["_runs"] = ", ".join(x for i, x in enumerate(ln.split("(")[0].split("`"))
+                                      if i % 2 == 1)
     titles = {importlib.import_module("validation." + c).TITLE: c for c in cases}
     for ln in text.split("\n"):
         for t, c in titles.items():
@@ -87,8 +93,9 @@ def write(path, figdir, cases):
             if c not in results and c in old_sections
             and importlib.import_module("validation." + c).IMPLEMENTED]
     if kept:
-        L[-1:-1] = ["- kept as they were in the previous report, with its commits (no result of "
-                    "theirs in this output directory): " + "; ".join(kept) + ";"]
+        L[-1:-1] = [f"- kept as they were in the previous report (commit `{old_rows.get('_commit', '?')}`"
+                    f", runs at {old_rows.get('_runs', '?')}; no result of theirs in this output "
+                    "directory): " + "; ".join(kept) + "."]
     L += ["## Summary", "", "| case | resolutions actually run | target | result | met |", "|---|---|---|---|---|"]
     for c in cases:
         m = importlib.import_module("validation." + c)

@@ -12,12 +12,12 @@ RE, U = 100.0, 1.0
 B = -8 * math.pi ** 2 / RE
 T_END = 0.5
 TARGET = 0.005
-# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 7.1 % with the first case file
-# (MLS viscous term, artificial viscosity 0.05, no shifting; this script, --quick), QUICK_LIMIT
-# below for the current one (the run's own value is in the quick report). Without viscosity the
-# error at 0.2 s would be 1 - e^{0.2 b} = 14.6 %; a broken periodic seam or MLS gradient gives
-# errors of order one. The limit lies between the two.
-QUICK_LIMIT = 0.10
+# Fast variant (25 x 25, to t = 0.2 s): measured L1 velocity error 0.94 % (this script, --quick;
+# 7.1 % with the first case file: MLS viscous term, artificial viscosity 0.05, no shifting).
+# Without viscosity the error at 0.2 s would be 1 - e^{0.2 b} = 14.6 %, without the shifting or
+# with the artificial viscosity back it is several per cent; a broken periodic seam or MLS
+# gradient gives errors of order one. The limit is twice the measured value.
+QUICK_LIMIT = 0.02
 # Variants at the first resolution: (label, overrides). The case file: normalised Morris
 # operator, no artificial viscosity, shifting 3 (docs/formulation.md, Secs. 4 and 7).
 VARIANTS = [("op mls", ["physics.viscous_operator=mls"]),
@@ -199,7 +199,10 @@ def analyse(rs, figdir):
                          f"{r.summary()['exit_code']}" for r in pb0)
              + "); at 100 x 100 it stopped itself in the report of commit ec141f5. The case "
              "file sets 1 Pa, twice the largest |p| of the vortex, so that the absolute pressure "
-             "stays positive."]
+             "stays positive. With the shifting the background is no longer what keeps the run "
+             "alive: " + said("W-full, background 0") + ", against " + said("W-full")
+             + ". It is kept at 1 Pa because the 100 x 100 target was measured with it; "
+             "background 0 at 100 x 100 is still to be measured."]
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Errors",
                              columns=["lattice", "particles", "frame t [s]", "L1 velocity error",

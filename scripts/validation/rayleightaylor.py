@@ -1,6 +1,107 @@
-"""Rayleigh-Taylor instability (Hu & Adams setup): not implemented yet."""
+"""Rayleigh-Taylor instability (Hu & Adams 2007 / Grenier et al. 2009 set-up): bubble and spike
+positions at three resolutions (no published positions at hand: self-convergence only)."""
+import math
+
+import numpy as np
+
+from .common import OPT, Run, fmt, observed_order, plt
+
 TITLE = "Rayleigh-Taylor instability (density ratio 1.8, Re = 420)"
-IMPLEMENTED = False
-NOT_RUN = ("Not implemented yet: left for lack of time. It needs a closed, viscous two-fluid box "
-           "[0,1] x [0,2] with no-slip walls and an initial interface y = 1 - 0.15 sin(2 pi x) "
-           "(the `inside` expression of a fluid region can cut it), run to t = 15.")
+IMPLEMENTED = True
+CASE = "cases/rayleightaylor.toml"
+T_END = 15.0
+A0 = 0.15  # initial amplitude of the interface y = 1 - A0 sin(2 pi x)
+# Linear growth rate of the viscous instability (Chandrasekhar's dispersion relation, equal nu,
+# its usual approximation sigma = sqrt(A k g + nu^2 k^4) - nu k^2): Atwood A = 0.8 / 2.8, k = 2 pi,
+# g = 1, nu = 2 / 420.
+ATWOOD, K, G, NU = 0.8 / 2.8, 2 * math.pi, 1.0, 2.0 / 420.0
+SIGMA = math.sqrt(ATWOOD * K * G + NU ** 2 * K ** 4) - NU * K ** 2
+# Fast variant (dx = 1/25, to t = 3): the spike must have fallen by more than the initial
+# amplitude below its start (y = 1 - A0). Linear theory grows the amplitude by e^{sigma t} = 33
+# by then, so a working solver passes with a wide margin (nonlinear saturation slows it, it does
+# not stop it); a solver whose fluids do not move under gravity, or do not feel each other,
+# fails. Measured: see the quick report.
+QUICK_T, QUICK_DROP = 3.0, A0
+
+
+def resolutions():
+    return [(25, QUICK_T)] if OPT.quick else [(25, T_END), (50, T_END), (100, T_END)]
+
+
+def runs():
+    return [Run("rayleightaylor", f"n{n}", CASE, [f"particles.spacing={1.0 / n:.10g}",
+                                                   f"time.end={T:g}"], n=n, T_end=T)
+            for n, T in resolutions()]
+
+
+def tips(run):
+    """(t, bubble, spike) at every frame: the highest light particle and the lowest heavy one."""
+    out = []
+    for t, _ in run.frames():
+        _, d = run.frame_at(t)
+        y, f = d["points"][:, 1], d["fluid"].astype(int).ravel()
+        out.append((t, float(y[f == 0].max()), float(y[f == 1].min())))
+    return np.array(out)
+
+
+def analyse(rs, figdir):
+    main = sorted(rs, key=lambda r: r.meta["n"])
+    rows, tp = [], {}
+    for r in main:
+        s = r.summary()
+        tp[r.meta["n"]] = tips(r)
+        a = tp[r.meta["n"]]
+        at = lambda t: a[np.argmin(np.abs(a[:, 0] - t))]
+        rows.append([f"1/{r.meta['n']}", fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
+                    + [f"{at(t)[1]:.3f} / {at(t)[2]:.3f}" for t in (1, 3, 5, 10, 15)]
+                    + ["ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                       fmt(s["wall_seconds"], 3)])
+    ns = [r.meta["n"] for r in main]
+    conv = []
+    if len(ns) >= 3:
+        for t in (3.0, 5.0):
+            vals = [tp[n][np.argmin(np.abs(tp[n][:, 0] - t)), 1:] for n in ns[:3]]
+            for k, lab in ((0, "bubble"), (1, "spike")):
+                d1, d2 = abs(vals[0][k] - vals[1][k]), abs(vals[1][k] - vals[2][k])
+                conv.append([f"{t:g}", lab, fmt(d1), fmt(d2), fmt(observed_order(d1, d2))])
+    p = plt()
+    fig, ax = p.subplots(figsize=(7, 4.5))
+    for n in ns:
+        a = tp[n]
+        l, = ax.plot(a[:, 0], a[:, 1], "-", label=f"bubble, dx = 1/{n}")
+        ax.plot(a[:, 0], a[:, 2], "--", color=l.get_color(), label=f"spike, dx = 1/{n}")
+    ax.set_xlabel("t")
+    ax.set_ylabel("y")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    figname = "rayleightaylor" + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    p.close(fig)
+    checks = []
+    if OPT.quick:
+        a = tp[ns[0]]
+        drop = (1 - A0) - a[-1, 2]
+        checks.append(dict(what=f"spike descent below its start by t = {QUICK_T:g}", value=drop,
+                           limit=QUICK_DROP, ok=drop > QUICK_DROP and main[0].ok()))
+    setup = ("Closed box [0, 1] x [0, 2] with no-slip walls, heavy fluid rho = 1.8 above "
+             f"y = 1 - {A0:g} sin(2 pi x), light fluid rho = 1 below, g = 1 downwards, "
+             f"nu = {NU:.4g} in both (Re = 420 with Vmax = sqrt(0.5 Ly g)), c0 = 10, background "
+             "pressure 1, hydrostatic initial pressure through both layers, normalised Morris "
+             "viscous operator, no artificial viscosity, no tension clip. Bubble: the highest "
+             "light particle; spike: the lowest heavy particle, at the HDF5 frames (every 0.5). "
+             f"Linear growth rate sqrt(A k g + nu^2 k^4) - nu k^2 = {SIGMA:.3g}. Case file "
+             f"`{CASE}`.")
+    return dict(setup=setup, figures=[figname],
+                tables=[dict(title="Bubble / spike height",
+                             columns=["dx", "fluid particles", "reached t"]
+                             + [f"t = {t}" for t in (1, 3, 5, 10, 15)] + ["run", "wall time [s]"],
+                             rows=rows),
+                        dict(title="Self-convergence (differences between successive resolutions)",
+                             columns=["t", "tip", "1/25 - 1/50", "1/50 - 1/100", "observed order"],
+                             rows=conv)],
+                targets=[], checks=checks,
+                notes=["No published bubble or spike positions were at hand "
+                       "(/work/shared/data/analytic-benchmarks.md), so the comparison is the "
+                       "self-convergence of the three resolutions only."],
+                ran=", ".join(f"dx = 1/{r.meta['n']} to t = {r.reached():g}" for r in main))

@@ -6,7 +6,8 @@
 # Both rerun their cases (--force) so that a rebuilt solver is never checked on old output.
 set(VALIDATE ${PROJECT_SOURCE_DIR}/scripts/validate)
 set(RUN $<TARGET_FILE:mlsph-run>)
-foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseuille buchner)
+foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseuille buchner
+    rayleightaylor)
   add_test(NAME validation_quick.${c}
     COMMAND /usr/bin/python3 ${VALIDATE} ${c} --quick --check --force --no-report
       --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/quick)

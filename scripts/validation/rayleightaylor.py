@@ -34,6 +34,13 @@ def runs():
             for n, T in resolutions()]
 
 
+def mean_height(run):
+    """Mean y of all fluid particles at the last frame: the box is full, so 1 while the particles
+    fill it; less where they pile up at the floor and leave the top empty."""
+    _, d = run.frame_at(run.frames()[-1][0])
+    return float(np.mean(d["points"][:, 1]))
+
+
 def tips(run):
     """(t, bubble, spike) at every frame: the highest light particle and the lowest heavy one."""
     out = []
@@ -54,7 +61,8 @@ def analyse(rs, figdir):
         at = lambda t: a[np.argmin(np.abs(a[:, 0] - t))]
         rows.append([f"1/{r.meta['n']}", fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
                     + [f"{at(t)[1]:.3f} / {at(t)[2]:.3f}" for t in (1, 3, 5, 10, 15)]
-                    + ["ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
+                    + [f"{mean_height(r):.3f}", fmt(s["wall_corrections"]),
+                       "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
                        fmt(s["wall_seconds"], 3)])
     ns = [r.meta["n"] for r in main]
     conv = []
@@ -95,7 +103,9 @@ def analyse(rs, figdir):
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Bubble / spike height",
                              columns=["dx", "fluid particles", "reached t"]
-                             + [f"t = {t}" for t in (1, 3, 5, 10, 15)] + ["run", "wall time [s]"],
+                             + [f"t = {t}" for t in (1, 3, 5, 10, 15)]
+                             + ["mean y of the fluid (end; 1 = box filled)", "wall corrections",
+                                "run", "wall time [s]"],
                              rows=rows),
                         dict(title="Self-convergence (differences between successive resolutions)",
                              columns=["t", "tip", "1/25 - 1/50", "1/50 - 1/100", "observed order"],
@@ -103,5 +113,13 @@ def analyse(rs, figdir):
                 targets=[], checks=checks,
                 notes=["No published bubble or spike positions were at hand "
                        "(/work/shared/data/analytic-benchmarks.md), so the comparison is the "
-                       "self-convergence of the three resolutions only."],
+                       "self-convergence of the three resolutions only."]
+                + [f"dx = 1/{r.meta['n']}: at the end the mean height of the fluid particles is "
+                   f"{mean_height(r):.3f} (the full box gives 1) with "
+                   f"{fmt(r.summary()['wall_corrections'])} wall corrections, while the volume sum "
+                   "m / rho stays at the box's area: the particles pile up at the floor and leave "
+                   "the top of the box empty, so the run is not a solution of the problem after "
+                   "the spike reaches the floor. Nothing in the Galerkin form (9) keeps particles "
+                   "apart (docs/formulation.md, Sec. 7); this is a limit of the model as run here."
+                   for r in main if mean_height(r) < 0.95],
                 ran=", ".join(f"dx = 1/{r.meta['n']} to t = {r.reached():g}" for r in main))

@@ -76,4 +76,11 @@ if(EXISTS /usr/bin/python3)
         --case ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_${mode})
     set_tests_properties(restart_${mode} PROPERTIES LABELS "restart;cli" TIMEOUT 300)
   endforeach()
+  # The same bits with the pairwise viscous operator and particle shifting (their per-evaluation
+  # arrays are not solver state): the Taylor-Green case at 20 x 20.
+  add_test(NAME restart_bitwise_viscous_shifting
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py bitwise --run ${RUN}
+      --case ${PROJECT_SOURCE_DIR}/cases/taylorgreen.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_viscous
+      --coarse particles.spacing=0.05 output.interval=0.05 "output.formats=['vtk','hdf5']" --end 0.7)
+  set_tests_properties(restart_bitwise_viscous_shifting PROPERTIES LABELS "restart;cli" TIMEOUT 300)
 endif()

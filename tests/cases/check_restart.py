@@ -385,12 +385,21 @@ def mode_bad(args):
 
 
 def main():
+    global NAME, COARSE, END
     ap = argparse.ArgumentParser()
     ap.add_argument("mode", choices=["bitwise", "kill", "failure", "bad"])
     ap.add_argument("--run", required=True)
     ap.add_argument("--case", required=True)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--coarse", nargs="*", metavar="KEY=VALUE",
+                    help="the coarse overrides instead of the headline case's (bitwise mode: the "
+                    "run must take more than 400 steps to --end)")
+    ap.add_argument("--end", type=float, default=END)
     a = ap.parse_args()
+    NAME = os.path.splitext(os.path.basename(a.case))[0]
+    if a.coarse is not None:
+        COARSE = [x for kv in a.coarse for x in ("--set", kv)]
+    END = a.end
     try:
         {"bitwise": mode_bitwise, "kill": mode_kill, "failure": mode_failure, "bad": mode_bad}[a.mode](a)
     except Failure as e:

@@ -29,9 +29,15 @@ def resolutions():
 
 
 def runs():
-    return [Run("rayleightaylor", f"n{n}", CASE, [f"particles.spacing={1.0 / n:.10g}",
-                                                   f"time.end={T:g}"], n=n, T_end=T)
-            for n, T in resolutions()]
+    out = [Run("rayleightaylor", f"n{n}", CASE, [f"particles.spacing={1.0 / n:.10g}",
+                                                  f"time.end={T:g}"], n=n, T_end=T, variant="")
+           for n, T in resolutions()]
+    if not OPT.quick:  # does particle shifting keep the particles apart? (docs/formulation.md)
+        n, T = resolutions()[0]
+        out.append(Run("rayleightaylor", f"n{n}-shift3", CASE,
+                       [f"particles.spacing={1.0 / n:.10g}", f"time.end={T:g}",
+                        "stabilisation.shifting=3"], n=n, T_end=T, variant="shifting 3"))
+    return out
 
 
 def mean_height(run):
@@ -52,15 +58,17 @@ def tips(run):
 
 
 def analyse(rs, figdir):
-    main = sorted(rs, key=lambda r: r.meta["n"])
+    main = sorted([r for r in rs if not r.meta["variant"]], key=lambda r: r.meta["n"])
     rows, tp = [], {}
-    for r in main:
+    for r in sorted(rs, key=lambda r: (r.meta["variant"], r.meta["n"])):
         s = r.summary()
-        tp[r.meta["n"]] = tips(r)
-        a = tp[r.meta["n"]]
+        key = r.meta["variant"] or r.meta["n"]
+        tp[key] = a = tips(r)
         at = lambda t: a[np.argmin(np.abs(a[:, 0] - t))]
-        rows.append([f"1/{r.meta['n']}", fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
-                    + [f"{at(t)[1]:.3f} / {at(t)[2]:.3f}" for t in (1, 3, 5, 10, 15)]
+        rows.append([f"1/{r.meta['n']}" + (f", {r.meta['variant']}" if r.meta["variant"] else ""),
+                     fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
+                    + [f"{at(t)[1]:.3f} / {at(t)[2]:.3f}" if t <= r.reached() + 1e-9 else "—"
+                       for t in (1, 3, 5, 10, 15)]
                     + [f"{mean_height(r):.3f}", fmt(s["wall_corrections"]),
                        "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
                        fmt(s["wall_seconds"], 3)])
@@ -121,5 +129,12 @@ def analyse(rs, figdir):
                    "the top of the box empty, so the run is not a solution of the problem after "
                    "the spike reaches the floor. Nothing in the Galerkin form (9) keeps particles "
                    "apart (docs/formulation.md, Sec. 7); this is a limit of the model as run here."
-                   for r in main if mean_height(r) < 0.95],
+                   for r in main if mean_height(r) < 0.95]
+                + [f"With particle shifting (row 'shifting 3'): reached t = {r.reached():.4g}, exit "
+                   f"{r.summary()['exit_code']}" + (f" ({r.summary()['error']})"
+                                                     if r.summary()['exit_code'] else "")
+                   + f". Until then the shift keeps the box filled (mean height {mean_height(r):.3f} "
+                   "at its last frame) and the light fluid rises as it should, but the run does "
+                   "not get through: shifting alone is not the cure here." for r in rs
+                   if r.meta["variant"]],
                 ran=", ".join(f"dx = 1/{r.meta['n']} to t = {r.reached():g}" for r in main))

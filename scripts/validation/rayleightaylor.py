@@ -94,7 +94,15 @@ def analyse(rs, figdir):
     figname = "rayleightaylor" + ("_quick" if OPT.quick else "") + ".png"
     fig.savefig(f"{figdir}/{figname}", dpi=110)
     p.close(fig)
-    checks = []
+    checks, targets = [], []
+    if not OPT.quick and main:
+        worst = min(main, key=mean_height)
+        h = mean_height(worst) if all(r.ok() for r in main) else 0.0
+        targets.append(dict(what="the particles fill the box to t = 15 (mean height of the fluid "
+                                 "at the end, 1 when filled) at every resolution run",
+                            value=f"{h:.3f} (dx = 1/{worst.meta['n']})", target="> 0.95",
+                            met=h > 0.95, note="" if h > 0.95 else "the fluid piles up at the floor"))
+        checks.append(dict(what="mean fluid height at the end", value=h, limit=0.95, ok=h > 0.95))
     if OPT.quick:
         a = tp[ns[0]]
         drop = (1 - A0) - a[-1, 2]
@@ -118,7 +126,7 @@ def analyse(rs, figdir):
                         dict(title="Self-convergence (differences between successive resolutions)",
                              columns=["t", "tip", "1/25 - 1/50", "1/50 - 1/100", "observed order"],
                              rows=conv)],
-                targets=[], checks=checks,
+                targets=targets, checks=checks,
                 notes=["No published bubble or spike positions were at hand "
                        "(/work/shared/data/analytic-benchmarks.md), so the comparison is the "
                        "self-convergence of the three resolutions only."]

@@ -51,6 +51,9 @@ def runs():
             # pressure negative in half the box): it stopped at t = 0.40 s at 100 x 100.
             out.append(Run("taylorgreen", f"n{n}-pb0", CASE, sets + ["fluid[0].background_pressure=0"],
                            n=n, T_end=T, variant="W-full, background 0"))
+        if n == 100 and not OPT.quick:  # is the background still needed with the shifting?
+            out.append(Run("taylorgreen", f"n{n}-pb0", CASE, sets + ["fluid[0].background_pressure=0"],
+                           n=n, T_end=T, variant="W-full, background 0"))
     return out
 
 
@@ -201,8 +204,17 @@ def analyse(rs, figdir):
              "file sets 1 Pa, twice the largest |p| of the vortex, so that the absolute pressure "
              "stays positive. With the shifting the background is no longer what keeps the run "
              "alive: " + said("W-full, background 0") + ", against " + said("W-full")
-             + ". It is kept at 1 Pa because the 100 x 100 target was measured with it; "
-             "background 0 at 100 x 100 is still to be measured."]
+             + "; at 100 x 100: " + "; ".join(
+                 f"background {lab}: L1 {pct(l1(r)[0])}, exit {r.summary()['exit_code']}"
+                 for lab, r in (("1 Pa", next((x for x in main if x.meta["n"] == 100), None)),
+                                ("0", next((x for x in pb0 if x.meta["n"] == 100), None)))
+                 if r is not None)
+             + ". The case file keeps 1 Pa, the set-up the target was measured with"
+             + ("; background 0 gave the lower error at every resolution run, which makes it a "
+                "candidate for the case file (to be confirmed at 200 x 200 and on longer runs)."
+                if pb0 and all(l1(r)[0] < l1(next(x for x in main if x.meta["n"] == r.meta["n"]))[0]
+                               for r in pb0 if any(x.meta["n"] == r.meta["n"] for x in main))
+                else ".")]
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Errors",
                              columns=["lattice", "particles", "frame t [s]", "L1 velocity error",

@@ -913,8 +913,12 @@ void read_physics(Ctx& c, const toml::table& root, CaseSpec& s) {
     const toml::table* t = read_table(c, root, "", "physics", false);
     if (!t)
         return;
-    check_keys(c, *t, "physics", {"gravity"});
+    check_keys(c, *t, "physics", {"gravity", "viscous_operator"});
     read_vector(c, *t, "physics", "gravity", s.gravity);
+    read_enum<ViscousOperator>(c, *t, "physics", "viscous_operator", s.viscous_operator,
+                               {{"mls", ViscousOperator::Mls},
+                                {"morris", ViscousOperator::Morris},
+                                {"morris_normalised", ViscousOperator::MorrisNormalised}});
 }
 
 void read_fluids(Ctx& c, const toml::table& root, CaseSpec& s) {
@@ -1120,7 +1124,7 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_bool(c, *t, p, "density_diffusion_interfaces", st.density_diffusion_interfaces);
     read_int(c, *t, p, "density_reinit_interval", st.density_reinit_interval, 0,
              std::numeric_limits<int>::max(), ">= 0");
-    read_number(c, *t, p, "shifting", st.shifting, non_negative);
+    read_number(c, *t, p, "shifting", st.shifting, Range{0.0, 10.0, false, false});
 }
 
 void read_time(Ctx& c, const toml::table& root, CaseSpec& s) {

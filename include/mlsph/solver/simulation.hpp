@@ -5,7 +5,21 @@
 //   momentum (9)  m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j) + m_i g   (sign: see docs)
 //   motion (10)   dx_i/dt = sum_j v_j N_j(x_i)
 //   stress (11)   sigma = -(p + q) I + 2 mu (D - tr(D)/3 I),  q = -alpha rho c0 h div v
+// or, with viscous_operator = Morris, the viscous part of (11) replaced by the pairwise
+// Laplacian of Morris, Fox & Zhu, "Modeling low Reynolds number incompressible flows using SPH",
+// J. Comput. Phys. 136 (1997) 214-226 (the viscous term of their momentum equation):
+//   (1/rho div(mu grad v))_i = sum_j m_j (mu_i + mu_j) x_ij . grad_i W_ij v_ij
+//                                    / (rho_i rho_j (|x_ij|^2 + 0.01 h^2)),
+// x_ij = x_i - x_j, v_ij = v_i - v_j; no dimension factor (Brookshaw's factor 2 is the same in
+// 2D and 3D; docs/formulation.md, Sec. 4, derives the sign and the consistency). MorrisNormalised
+// divides each pair by the mean of the two particles' discrete second moments
+// M_i = -(1/d) sum_j V_j x_ij . grad_i W_ij |x_ij|^2 / (|x_ij|^2 + 0.01 h^2) (1 in the continuum),
+// which removes the lattice-quadrature and 0.01 h^2 bias of (8) (-3.7 % at h = 1.3 dx).
 //   EOS (12)      gauge Tait form (TaitEos)
+// Optional particle shifting (stabilisation.shifting = A): after each step, fluid particle i moves
+// by dr_i = -A h |v_i| dt grad C_i, grad C_i = sum_j V_j (1 + 0.2 (W_ij / W(dx))^4) grad_i W_ij
+// (Lind, Xu, Stansby & Rogers 2012, J. Comput. Phys. 231, 1499; coefficient form of Skillen et
+// al. 2013), not where the kernel sum C_i < 0.9 (a free surface) and at most 0.1 dx per step.
 // with fixed wall particles that take part in the MLS fits (pressure and velocity extrapolated
 // from the fluid, Adami, Hu & Adams 2012, eqs. (22)-(27)), and Monaghan's predictor-corrector.
 // Every loop gathers into the particle it updates, so results do not depend on the thread
@@ -52,10 +66,12 @@ struct SolverSettings {
     MlsSettings mls;
     WallCondition wall_condition = WallCondition::FreeSlip;
     Real wall_pressure_floor = 0.0;
+    ViscousOperator viscous_operator = ViscousOperator::Mls; ///< physics.viscous_operator
     Real bulk_viscosity = 0.05;       ///< alpha
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
+    Real shifting = 0.0;              ///< A of the particle shifting; 0 = off
     bool density_diffusion_interfaces = false; ///< across fluids, on the pressure
     Real cfl = 0.25, viscous_cfl = 0.125, force_cfl = 0.25;
     Real max_dt = 1.0;
@@ -128,6 +144,9 @@ public:
     std::int64_t fallback_total() const { return fallback_total_; }
     Real min_dt_seen() const { return min_dt_seen_; }
     bool viscous() const { return viscous_; }
+    /// Per particle, the discrete second moment M_i of the normalised Morris operator at the last
+    /// evaluation (1 for the other operators).
+    const std::vector<Real>& viscous_moments() const { return moment_; }
     /// Rows that take part in the rates (fluid, or wall with fluid within reach of the table).
     const std::vector<std::uint8_t>& active_rows() const { return active_; }
 
@@ -142,6 +161,9 @@ public:
     void evaluate_pair_rates() {
         rates<Viscous>();
     }
+    /// Selects the viscous operator of the later evaluations (the micro-benchmarks compare them
+    /// on one scene).
+    void set_viscous_operator(ViscousOperator op) { s_.viscous_operator = op; }
 
     /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
     Real min_wall_distance() const {
@@ -239,6 +261,8 @@ public:
             ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho_[i]);
             ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot_[i]);
         }
+        if (s_.shifting > 0.0)
+            shift_particles(dt);
         enforce_walls();
         time_ += dt;
         ++steps_;
@@ -412,6 +436,8 @@ private:
         mu_.assign(static_cast<std::size_t>(n), 0.0);
         active_list_.reserve(static_cast<std::size_t>(n));
         fluid_list_.reserve(static_cast<std::size_t>(n));
+        moment_.assign(static_cast<std::size_t>(n), 1.0);
+        grad_c_.assign(static_cast<std::size_t>(n), VecD::Zero());
     }
 
     // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
@@ -530,13 +556,18 @@ private:
     void rates() {
         const Real h = s_.h;
         const Real alpha = s_.bulk_viscosity;
+        // The viscous stress in (11) (nested MLS gradients) or the pairwise Morris term in pass 2.
+        const bool mls_viscous = Viscous && s_.viscous_operator == ViscousOperator::Mls;
+        const bool morris = Viscous && s_.viscous_operator != ViscousOperator::Mls;
+        const bool normalise = Viscous && s_.viscous_operator == ViscousOperator::MorrisNormalised;
+        const Real eta2 = 0.01 * h * h;
         // Pass 1: velocity divergence (and gradient), then the stress of every active particle.
         const Index na = static_cast<Index>(active_list_.size());
 #pragma omp parallel for schedule(static)
         for (Index k = 0; k < na; ++k) {
             const Index i = active_list_[static_cast<std::size_t>(k)];
             const VecD vi = vel_kin_[i];
-            Real div = 0.0;
+            Real div = 0.0, moment = 0.0;
             MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
                 if (mls_.dWr[p] == 0.0) // in the skin, beyond the support: grad N_j = 0
@@ -544,10 +575,19 @@ private:
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
                 div += dv.dot(mls_.dN[p]);
-                if constexpr (Viscous)
-                    L.noalias() += dv * mls_.dN[p].transpose();
+                if constexpr (Viscous) {
+                    if (mls_viscous)
+                        L.noalias() += dv * mls_.dN[p].transpose();
+                    if (normalise && j != i) {
+                        const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
+                                            .squaredNorm();
+                        moment -= ps_.volume[j] * mls_.dWr[p] * r2 * r2 / (r2 + eta2);
+                    }
+                }
             }
             div_[i] = div;
+            if (normalise) // at most a factor 2: the half-space value of a flat free surface
+                moment_[i] = std::max(moment / Dim, 0.5);
             Real pq = ps_.pressure[i];
             if (s_.clip_tension && ps_.kind[i] == ParticleKind::Fluid)
                 pq = std::max(pq, 0.0);
@@ -556,7 +596,7 @@ private:
                 pq += -alpha * ps_.density[i] * eos.sound_speed() * h * div;
             }
             MatD sigma = -pq * MatD::Identity();
-            if constexpr (Viscous) {
+            if (mls_viscous) {
                 const MatD D = 0.5 * (L + L.transpose());
                 sigma += 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
             }
@@ -565,14 +605,15 @@ private:
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity;
-        const Real eta2 = 0.01 * h * h;
+        const bool shift = s_.shifting > 0.0;
+        const Real w_dx = shift ? kernel_.value(s_.dx) : 1.0;
         // (Wall rows keep the zero rates mark_active() gave them.)
         const Index nf = static_cast<Index>(fluid_list_.size());
 #pragma omp parallel for schedule(static)
         for (Index k = 0; k < nf; ++k) {
             const Index i = fluid_list_[static_cast<std::size_t>(k)];
-            VecD f = VecD::Zero(), xd = VecD::Zero();
-            Real diff = 0.0;
+            VecD f = VecD::Zero(), xd = VecD::Zero(), gc = VecD::Zero();
+            Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
             const std::int32_t fi = ps_.fluid[i];
             const auto& eos = fluids_[fi].eos;
             const Real rho_i = ps_.density[i];
@@ -585,7 +626,7 @@ private:
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
                 xd += mls_.N[p] * vel_kin_[j];
-                if (j == i || (alpha_av <= 0.0 && delta <= 0.0))
+                if (j == i || (alpha_av <= 0.0 && delta <= 0.0 && !morris && !shift))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient of the MLS
                 // pass.
@@ -610,6 +651,25 @@ private:
                                        (0.5 * (rho_i + rho_j));
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
                     f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
+                }
+                if (morris) {
+                    // Morris et al. (1997), eq. (8), times m_i: m_i m_j / (rho_i rho_j) = V_i V_j,
+                    // symmetric in i, j like (mu_i + mu_j) and x_ij . grad_i W_ij = dW/dr |x_ij|,
+                    // so the pair force is antisymmetric (linear momentum kept) but along v_ij,
+                    // not x_ij (angular momentum not kept exactly). dW/dr < 0: the force pulls
+                    // v_i towards v_j. A wall neighbour enters with its volume, its extrapolated
+                    // mu_ and its mirrored velocity (no slip: -v~, so the wall surface is at rest).
+                    Real k = ps_.volume[i] * ps_.volume[j] * (mu_[i] + mu_[j]) * dwr * r2 * inv_r2;
+                    if (normalise) // symmetric in i, j for fluid pairs; a wall row's moment is
+                                   // truncated by the wall's outer edge: i's alone is used
+                        k *= wall ? 1.0 / moment_[i] : 2.0 / (moment_[i] + moment_[j]);
+                    f.noalias() += k * (vel_kin_[i] - vel_kin_[j]);
+                }
+                if (shift) {
+                    const Real w = kernel_.value(std::sqrt(r2));
+                    const Real q = w / w_dx, q2 = q * q;
+                    csum += ps_.volume[j] * w;
+                    gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;
                 }
                 const bool same = !multi_fluid_ || ps_.fluid[j] == fi;
                 if (delta > 0.0 && !wall && (same || s_.density_diffusion_interfaces)) {
@@ -638,6 +698,24 @@ private:
             acc_[i] = f / ps_.mass[i] + g_;
             drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
             xdot_[i] = xd;
+            if (shift) // a truncated support (free surface): no shift, it would push outwards
+                grad_c_[i] = csum < 0.9 ? VecD::Zero() : gc;
+        }
+    }
+
+    // Particle shifting (see the header): grad C of the half-step evaluation, the velocity of the
+    // new state; the fields are not corrected for the shift (docs/formulation.md, Sec. 7).
+    void shift_particles(Real dt) {
+        const Real a = s_.shifting * s_.h * dt, cap = 0.1 * s_.dx;
+        const Index nf = static_cast<Index>(fluid_list_.size());
+#pragma omp parallel for schedule(static)
+        for (Index k = 0; k < nf; ++k) {
+            const Index i = fluid_list_[static_cast<std::size_t>(k)];
+            VecD dr = -(a * ps_.velocity[i].norm()) * grad_c_[i];
+            const Real len = dr.norm();
+            if (len > cap)
+                dr *= cap / len;
+            ps_.position[i] = domain_.wrap(ps_.position[i] + dr);
         }
     }
 
@@ -760,6 +838,8 @@ private:
     std::vector<Real> rho_floor_; ///< per fluid: the density of zero gauge pressure
     std::int64_t active_built_ = -1;
     std::vector<Real> drho_, div_, mu_;
+    std::vector<Real> moment_; ///< second moment of the kernel gradient (MorrisNormalised)
+    std::vector<VecD> grad_c_; ///< gradient of the kernel sum for the shifting
     std::vector<MatD> stress_;
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <random>
 
@@ -35,11 +37,11 @@ void expect_matches_brute_force(const std::vector<Vec<Dim>>& x, Real R, const Do
         ASSERT_EQ(row, ref[static_cast<std::size_t>(i)]) << "row " << i;
         for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
             const Index j = t.neighbors[p];
-            const PairIndex q = t.transpose[p];
+            const PairIndex q = t.transposed(p);
             ASSERT_GE(q, t.begin(j));
             ASSERT_LT(q, t.end(j));
             ASSERT_EQ(t.neighbors[q], i);
-            ASSERT_EQ(t.transpose[q], p);
+            ASSERT_EQ(t.transposed(q), p);
         }
     }
 }
@@ -158,7 +160,7 @@ TYPED_TEST(NeighborSearchTest, OneParticleAndEmpty) {
     search.build(one, t);
     ASSERT_EQ(t.num_pairs(), 1);
     EXPECT_EQ(t.neighbors[0], 0);
-    EXPECT_EQ(t.transpose[0], 0);
+    EXPECT_EQ(t.transposed(0), 0);
     std::vector<Vec<D>> none;
     search.build(none, t);
     EXPECT_EQ(t.num_particles(), 0);
@@ -217,6 +219,29 @@ TYPED_TEST(NeighborSearchTest, SkinKeepsTheTableValidUntilHalfTheSkin) {
     x[3][0] += 0.51 * skin;
     EXPECT_TRUE(search.needs_rebuild(x));
     EXPECT_EQ(search.builds(), 1);
+}
+
+// Rows found by the second thread are copied after the first thread's, which are built in the
+// table's own array: the table must not depend on the thread count, nor on the table's old
+// content (one search object building into a table that held another set's pairs).
+TYPED_TEST(NeighborSearchTest, SameTableOnOneAndTwoThreadsAndOnReuse) {
+    constexpr int D = TypeParam::value;
+    const auto x = random_set<D>(D == 2 ? 3000 : 2000, 1.0, 11u);
+    const auto y = random_set<D>(D == 2 ? 1500 : 1000, 1.0, 12u);
+    const Real R = D == 2 ? 0.04 : 0.1;
+    const int saved = omp_get_max_threads();
+    NeighborSearch<D> search(R);
+    NeighborTable t1, t2;
+    omp_set_num_threads(1);
+    search.build(x, t1);
+    omp_set_num_threads(2);
+    search.build(y, t2); // t2 first holds another set's pairs
+    search.build(x, t2);
+    omp_set_num_threads(saved);
+    EXPECT_EQ(t1.offsets, t2.offsets);
+    EXPECT_EQ(t1.neighbors, t2.neighbors);
+    EXPECT_EQ(t1.transpose_slot, t2.transpose_slot);
+    expect_matches_brute_force<D>(x, R, {});
 }
 
 TEST(NeighborSearch, RejectsBadInput) {

@@ -79,14 +79,25 @@ public:
         t.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
 
         // Pass 1: one scan of the candidate cells; each thread keeps its rows, sorted, in its own
-        // buffer (a static schedule gives every thread the same rows in both loops below).
+        // buffer (a static schedule gives every thread the same rows in both loops below, and
+        // thread 0 the first rows). Thread 0's buffer is the table's own neighbour array (taken
+        // over from the last build, so its capacity is reused): its rows are already in place,
+        // and only the other threads' rows are copied after it. With one thread there is no
+        // second copy of the pairs at all.
         const int nt = omp_get_max_threads();
         if (static_cast<int>(row_buffers_.size()) < nt)
             row_buffers_.resize(static_cast<std::size_t>(nt));
+        if (thread_pairs_.size() < static_cast<std::size_t>(nt) + 1)
+            thread_pairs_.resize(static_cast<std::size_t>(nt) + 1);
+        row_buffers_[0].swap(t.neighbors); // t.neighbors is rebuilt: its old content is void
         row_length_.resize(static_cast<std::size_t>(n));
+        int team = 1;
 #pragma omp parallel
         {
-            auto& buf = row_buffers_[static_cast<std::size_t>(omp_get_thread_num())];
+            const int tid = omp_get_thread_num();
+#pragma omp single
+            team = omp_get_num_threads();
+            auto& buf = row_buffers_[static_cast<std::size_t>(tid)];
             buf.clear();
 #pragma omp for schedule(static)
             for (Index i = 0; i < n; ++i) {
@@ -98,34 +109,41 @@ public:
                 std::sort(buf.begin() + static_cast<std::ptrdiff_t>(start), buf.end());
                 row_length_[static_cast<std::size_t>(i)] = static_cast<Index>(buf.size() - start);
             }
+            thread_pairs_[static_cast<std::size_t>(tid) + 1] = buf.size();
         }
         std::int64_t total = 0;
+        Index longest = 0;
         for (Index i = 0; i < n; ++i) {
-            total += row_length_[static_cast<std::size_t>(i)];
+            const Index len = row_length_[static_cast<std::size_t>(i)];
+            longest = std::max(longest, len);
+            total += len;
             if (total > std::numeric_limits<PairIndex>::max())
                 throw std::length_error("NeighborSearch: more pairs than a PairIndex can count");
             t.offsets[static_cast<std::size_t>(i) + 1] = static_cast<PairIndex>(total);
         }
-        t.neighbors.resize(static_cast<std::size_t>(total));
-        t.transpose.resize(static_cast<std::size_t>(total));
+        if (longest > NeighborTable::max_row_size)
+            throw std::length_error("NeighborSearch: a row of " + std::to_string(longest) +
+                                    " pairs, more than the table's limit of " +
+                                    std::to_string(NeighborTable::max_row_size));
 
-        // Pass 2: copy the rows into place.
-#pragma omp parallel
-        {
-            const auto& buf = row_buffers_[static_cast<std::size_t>(omp_get_thread_num())];
-            std::size_t pos = 0;
-#pragma omp for schedule(static)
-            for (Index i = 0; i < n; ++i) {
-                const Index len = row_length_[static_cast<std::size_t>(i)];
-                std::copy(buf.begin() + static_cast<std::ptrdiff_t>(pos),
-                          buf.begin() + static_cast<std::ptrdiff_t>(pos + len),
-                          t.neighbors.begin() + t.begin(i));
-                pos += static_cast<std::size_t>(len);
-            }
+        // Pass 2: thread 0's rows are in place; append the other threads' rows after them.
+        thread_pairs_[0] = 0;
+        for (int k = 0; k < team; ++k)
+            thread_pairs_[static_cast<std::size_t>(k) + 1] += thread_pairs_[static_cast<std::size_t>(k)];
+        t.neighbors.swap(row_buffers_[0]);
+        t.neighbors.resize(static_cast<std::size_t>(total));
+        t.transpose_slot.resize(static_cast<std::size_t>(total));
+#pragma omp parallel for schedule(static)
+        for (int k = 1; k < team; ++k) {
+            const auto& buf = row_buffers_[static_cast<std::size_t>(k)];
+            std::copy(buf.begin(), buf.end(),
+                      t.neighbors.begin() +
+                          static_cast<std::ptrdiff_t>(thread_pairs_[static_cast<std::size_t>(k)]));
         }
 
         // Pass 3: the transposed pair of every pair (the relation is symmetric: the squared
-        // distance of (i, j) and (j, i) is computed from exactly negated displacements).
+        // distance of (i, j) and (j, i) is computed from exactly negated displacements), as its
+        // slot within row j.
         bool asymmetric = false;
 #pragma omp parallel for schedule(static) reduction(|| : asymmetric)
         for (Index i = 0; i < n; ++i) {
@@ -138,8 +156,8 @@ public:
                     asymmetric = true;
                     continue;
                 }
-                t.transpose[static_cast<std::size_t>(p)] =
-                    static_cast<PairIndex>(it - t.neighbors.begin());
+                t.transpose_slot[static_cast<std::size_t>(p)] =
+                    static_cast<NeighborTable::Slot>(it - first);
             }
         }
         if (asymmetric)
@@ -301,7 +319,9 @@ private:
     std::vector<PairIndex> cell_start_, fill_;
     std::vector<Index> sorted_;
     std::vector<VecD> x_at_build_;
-    std::vector<std::vector<Index>> row_buffers_; ///< per thread, reused across builds
+    /// Per thread, reused across builds; [0] lends its storage to the table's neighbours.
+    std::vector<std::vector<Index>> row_buffers_;
+    std::vector<std::size_t> thread_pairs_; ///< pairs found by each thread, then their starts
     std::vector<Index> row_length_;
     std::int64_t builds_ = 0;
 };

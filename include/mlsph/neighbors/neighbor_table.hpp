@@ -1,18 +1,26 @@
 #pragma once
 // The pair table in compressed rows: row i lists every j (i itself included) with
 // |x_i - x_j| <= radius, sorted by j. Because one radius serves all particles the relation is
-// symmetric, and transpose[p] is the pair index of (j, i) for p = (i, j): equation (9) needs
-// grad N_i(x_j), which lives in row j, and finds it in O(1).
+// symmetric, and the transposed pair (j, i) of p = (i, j) is found in O(1): equation (9) needs
+// grad N_i(x_j), which lives in row j. It is stored as its slot within row j (2 bytes a pair
+// instead of an 8-byte pair index): transposed(p) = begin(j) + transpose_slot[p].
 #include "mlsph/core/types.hpp"
 
+#include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace mlsph {
 
 struct NeighborTable {
+    using Slot = std::uint16_t;
+    /// The longest row a table can hold (the slot type's range); the search throws beyond it.
+    static constexpr Index max_row_size = std::numeric_limits<Slot>::max();
+
     std::vector<PairIndex> offsets{0}; ///< row i is [offsets[i], offsets[i+1])
     std::vector<Index> neighbors;      ///< j of each pair
-    std::vector<PairIndex> transpose;  ///< pair index of (j, i)
+    std::vector<Slot> transpose_slot;  ///< position of (j, i) within row j
     Real radius = 0.0;                 ///< the radius the table was built with (support + skin)
 
     Index num_particles() const { return static_cast<Index>(offsets.size()) - 1; }
@@ -20,6 +28,19 @@ struct NeighborTable {
     PairIndex begin(Index i) const { return offsets[static_cast<std::size_t>(i)]; }
     PairIndex end(Index i) const { return offsets[static_cast<std::size_t>(i) + 1]; }
     Index row_size(Index i) const { return static_cast<Index>(end(i) - begin(i)); }
+    /// The pair index of (j, i) for p = (i, j).
+    PairIndex transposed(PairIndex p) const {
+        return transposed(p, neighbors[static_cast<std::size_t>(p)]);
+    }
+    /// The same when j = neighbors[p] is at hand.
+    PairIndex transposed(PairIndex p, Index j) const {
+        return begin(j) + transpose_slot[static_cast<std::size_t>(p)];
+    }
+    /// Bytes held (capacities) by the table's arrays.
+    std::size_t memory_bytes() const {
+        return offsets.capacity() * sizeof(PairIndex) + neighbors.capacity() * sizeof(Index) +
+               transpose_slot.capacity() * sizeof(Slot);
+    }
 };
 
 } // namespace mlsph

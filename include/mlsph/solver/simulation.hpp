@@ -567,7 +567,7 @@ private:
                     continue;
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
-                f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
+                f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transposed(p, j)]);
                 xd += mls_.N[p] * vel_kin_[j];
                 if (j == i || (alpha_av <= 0.0 && delta <= 0.0))
                     continue;

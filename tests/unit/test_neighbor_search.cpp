@@ -1,6 +1,7 @@
 // The cell-list pair table against brute force (all pairs), in 2D and 3D, open and periodic,
 // on random, clustered and lattice sets (particles exactly on cell faces and exactly at the
 // radius), one particle and sets with many empty cells; transposed pairs; the skin criterion.
+#include "mlsph/core/particle_set.hpp"
 #include "mlsph/neighbors/neighbor_search.hpp"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 
 using namespace mlsph;
@@ -242,6 +244,35 @@ TYPED_TEST(NeighborSearchTest, SameTableOnOneAndTwoThreadsAndOnReuse) {
     EXPECT_EQ(t1.neighbors, t2.neighbors);
     EXPECT_EQ(t1.transpose_slot, t2.transpose_slot);
     expect_matches_brute_force<D>(x, R, {});
+}
+
+// The solver's cell sort permutes the particle arrays in place along the permutation's cycles:
+// the same result as the gather into a second copy, on the cell order of a random set and on a
+// random permutation (long cycles), including fixed points.
+TEST(ParticleSet, ReorderInPlaceEqualsGather) {
+    const auto x = random_set<2>(2000, 1.0, 21u);
+    NeighborSearch<2> search(0.05);
+    std::vector<Index> shuffled(x.size());
+    std::iota(shuffled.begin(), shuffled.end(), 0);
+    std::shuffle(shuffled.begin() + 10, shuffled.end(), std::mt19937(5u));
+    for (const std::vector<Index>& perm : {search.cell_order(x), shuffled}) {
+        ParticleSet<2> a;
+        for (std::size_t k = 0; k < x.size(); ++k)
+            a.add(x[k], -x[k], 1.0 + k, 0.5 + k, static_cast<std::int32_t>(k % 3),
+                  k % 2 ? ParticleKind::Wall : ParticleKind::Fluid);
+        ParticleSet<2> b = a;
+        std::vector<std::uint8_t> done;
+        a.reorder(perm);
+        b.reorder_in_place(perm, done);
+        EXPECT_EQ(a.position, b.position);
+        EXPECT_EQ(a.velocity, b.velocity);
+        EXPECT_EQ(a.density, b.density);
+        EXPECT_EQ(a.mass, b.mass);
+        EXPECT_EQ(a.volume, b.volume);
+        EXPECT_EQ(a.fluid, b.fluid);
+        EXPECT_EQ(a.kind, b.kind);
+        EXPECT_EQ(a.id, b.id);
+    }
 }
 
 TEST(NeighborSearch, RejectsBadInput) {

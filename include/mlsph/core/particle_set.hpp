@@ -99,6 +99,40 @@ public:
         v.swap(tmp);
     }
 
+    /// The same in place, without a second copy of the arrays: each field is permuted along
+    /// the cycles of perm, with `done` (one byte a particle, kept by the caller so that a
+    /// reorder is allocation-free after the first) marking the positions already filled.
+    void reorder_in_place(std::span<const Index> perm, std::vector<std::uint8_t>& done) {
+        if (static_cast<Index>(perm.size()) != size())
+            throw std::invalid_argument("ParticleSet::reorder: permutation size mismatch");
+        for_each_field([&](auto& f) { permute_in_place(f, perm, done); });
+    }
+
+    /// v[k] = old v[perm[k]] for every k, in place (perm must be a permutation).
+    template <class T, class A>
+    static void permute_in_place(std::vector<T, A>& v, std::span<const Index> perm,
+                                 std::vector<std::uint8_t>& done) {
+        const std::size_t n = perm.size();
+        done.assign(n, 0);
+        for (std::size_t start = 0; start < n; ++start) {
+            if (done[start])
+                continue;
+            // Follow the cycle start <- perm[start] <- perm[perm[start]] ... back to start.
+            T first = v[start];
+            std::size_t k = start;
+            for (;;) {
+                done[k] = 1;
+                const auto src = static_cast<std::size_t>(perm[k]);
+                if (src == start) {
+                    v[k] = first;
+                    break;
+                }
+                v[k] = v[src];
+                k = src;
+            }
+        }
+    }
+
 private:
     // The member pointers of every per-particle array: the single list of fields, from which
     // for_each_field and for_each_field_with are made.

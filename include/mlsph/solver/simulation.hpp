@@ -418,11 +418,12 @@ private:
             return;
         if (rebuilds_since_sort_++ % s_.reorder_interval != 0)
             return;
-        // Through kept scratch arrays and the search's own permutation: no allocation in the
-        // time loop (tests/unit/test_step_allocations.cpp).
+        // In place (no second copy of the particle arrays), with a kept byte array of marks and
+        // the search's own permutation: no allocation in the time loop
+        // (tests/unit/test_step_allocations.cpp).
         const std::vector<Index>& perm = search_.cell_order(ps_.position);
-        ps_.reorder(perm, reorder_scratch_);
-        ParticleSet<Dim>::apply_permutation(wall_normal_, perm, normal_scratch_);
+        ps_.reorder_in_place(perm, reorder_done_);
+        ParticleSet<Dim>::permute_in_place(wall_normal_, perm, reorder_done_);
         // The table refers to the old order: force a rebuild.
         search_.build(ps_.position, table_);
     }
@@ -746,8 +747,7 @@ private:
     std::vector<MatD> stress_;
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;
-    ParticleSet<Dim> reorder_scratch_; ///< the arrays of the order before the last cell sort
-    std::vector<VecD> normal_scratch_;
+    std::vector<std::uint8_t> reorder_done_; ///< the cell sort's in-place permutation marks
 
     Real time_ = 0.0, dt_ = 0.0, first_dt_ = 0.0;
     Real min_dt_seen_ = std::numeric_limits<Real>::infinity();

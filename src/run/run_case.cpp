@@ -291,6 +291,13 @@ public:
         sum.particles_lost = lost;
         sum.min_wall_distance = std::isfinite(min_wall_) ? min_wall_ / dx : 0.0;
         sum.neighbour_builds = sim.neighbour_builds();
+        sum.pairs = sim.table().num_pairs();
+        for (const auto& m : sim.memory_account())
+            sum.memory.emplace_back(m.name, static_cast<double>(m.bytes));
+        sum.memory.emplace_back("last good state",
+                                static_cast<double>(last_good_.particles.memory_bytes() +
+                                                    last_good_.rebuild_reference.capacity() *
+                                                        sizeof(Vec<Dim>)));
         sum.rejected_steps = sim.rejected_steps();
         sum.min_dt = sim.min_dt_seen();
         sum.frames = frames_;
@@ -873,6 +880,18 @@ private:
         num("min_wall_distance_dx", s.min_wall_distance);
         num("wall_margin_dx", sim_->settings().wall_margin_factor);
         num("neighbour_builds", static_cast<double>(s.neighbour_builds));
+        num("pairs", static_cast<double>(s.pairs));
+        {
+            double total = 0.0;
+            j += "  \"memory_bytes\": {";
+            for (std::size_t k = 0; k < s.memory.size(); ++k) {
+                j += fmt::format("{}\"{}\": {:.0f}", k ? ", " : "", s.memory[k].first,
+                                 s.memory[k].second);
+                total += s.memory[k].second;
+            }
+            j += "},\n";
+            num("memory_bytes_total", total);
+        }
         num("min_dt", s.min_dt);
         num("threads", omp_get_max_threads());
         num("frames", static_cast<double>(s.frames), true);

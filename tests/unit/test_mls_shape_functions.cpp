@@ -107,7 +107,7 @@ void check_identities(const PointSet<Dim>& s, const Kernel& kernel, const MlsSet
     NeighborSearch<Dim> search(kernel.support_radius());
     NeighborTable t;
     search.build(s.x, t);
-    MlsShapeFunctions<Dim> mls;
+    MlsShapeFunctions<Dim, double, double> mls;
     mls.compute(kernel, s.x, s.volume, t, set);
     SCOPED_TRACE(describe(set) + " " + Kernel::name);
     // Corners and edges of a jittered lattice are well conditioned: the default threshold
@@ -211,7 +211,7 @@ TYPED_TEST(MlsTest, DiffuseAndFullDerivativesDifferOnDisorderedSets) {
     NeighborSearch<D> search(kernel.support_radius());
     NeighborTable t;
     search.build(s.x, t);
-    MlsShapeFunctions<D> full, diffuse;
+    MlsShapeFunctions<D, double, double> full, diffuse;
     full.compute(kernel, s.x, s.volume, t, {MlsWeighting::Classical, MlsDerivative::Full, 1e6});
     diffuse.compute(kernel, s.x, s.volume, t,
                     {MlsWeighting::Classical, MlsDerivative::Diffuse, 1e6});
@@ -237,7 +237,7 @@ TYPED_TEST(MlsTest, ConvergenceOrders) {
             NeighborSearch<D> search(kernel.support_radius());
             NeighborTable t;
             search.build(s.x, t);
-            MlsShapeFunctions<D> mls;
+            MlsShapeFunctions<D, double, double> mls;
             mls.compute(kernel, s.x, s.volume, t, set);
             Real su = 0.0, sg = 0.0;
             for (Index i = 0; i < t.num_particles(); ++i) {
@@ -288,7 +288,7 @@ TEST(MlsFallback, LoneParticleTwoParticlesAndCollinearPointsGiveFiniteCountedFal
     NeighborTable t;
     search.build(x, t);
     for (const auto& set : all_settings) {
-        MlsShapeFunctions<2> mls;
+        MlsShapeFunctions<2, double, double> mls;
         mls.compute(kernel, x, vol, t, set);
         EXPECT_EQ(mls.fallback_count, static_cast<Index>(x.size())) << describe(set);
         for (Index i = 0; i < t.num_particles(); ++i) {
@@ -321,9 +321,40 @@ TEST(MlsFallback, CoplanarPointsIn3D) {
     NeighborSearch<3> search(kernel.support_radius());
     NeighborTable t;
     search.build(x, t);
-    MlsShapeFunctions<3> mls;
+    MlsShapeFunctions<3, double, double> mls;
     mls.compute(kernel, x, vol, t, MlsSettings{});
     EXPECT_EQ(mls.fallback_count, static_cast<Index>(x.size()));
     for (PairIndex p = 0; p < t.num_pairs(); ++p)
         ASSERT_TRUE(std::isfinite(mls.N[p]) && mls.dN[p].allFinite());
+}
+
+// The solver stores the per-pair data as PairReal (float by default): the values are computed in
+// double and rounded once when stored, so the float arrays are exactly the double ones rounded,
+// for both derivatives and both weightings, including order-0 fallback rows (a sparse corner).
+TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
+    constexpr int D = TypeParam::value;
+    auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 15);
+    s.x.push_back(Vec<D>::Constant(3.0)); // a lone particle: the fallback path
+    s.volume.push_back(s.volume.back());
+    const WendlandC2<D> kernel(1.3 * s.dx);
+    NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted})
+        for (auto derivative : {MlsDerivative::Full, MlsDerivative::Diffuse}) {
+            const MlsSettings set{weighting, derivative, 1e6};
+            MlsShapeFunctions<D, double, double> dbl;
+            MlsShapeFunctions<D, float, float> flt;
+            dbl.compute(kernel, s.x, s.volume, t, set);
+            flt.compute(kernel, s.x, s.volume, t, set);
+            ASSERT_EQ(dbl.fallback, flt.fallback);
+            ASSERT_GT(flt.fallback_count, 0);
+            for (PairIndex p = 0; p < t.num_pairs(); ++p) {
+                ASSERT_EQ(flt.N[p], static_cast<float>(dbl.N[p])) << describe(set);
+                ASSERT_EQ(flt.dWr[p], static_cast<float>(dbl.dWr[p]));
+                ASSERT_EQ((dbl.dWr[p] == 0.0), (flt.dWr[p] == 0.0f)); // the skin test survives
+                for (int d = 0; d < D; ++d)
+                    ASSERT_EQ(flt.dN[p][d], static_cast<float>(dbl.dN[p][d]));
+            }
+        }
 }

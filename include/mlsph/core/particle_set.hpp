@@ -149,6 +149,16 @@ public:
     void for_each_field(F&& f) {
         std::apply([&](auto... m) { (f(this->*m), ...); }, fields());
     }
+    template <class F>
+    void for_each_field(F&& f) const {
+        std::apply([&](auto... m) { (f(this->*m), ...); }, fields());
+    }
+    /// Bytes held (capacities) by the per-particle arrays.
+    std::size_t memory_bytes() const {
+        std::size_t b = 0;
+        for_each_field([&b](const auto& v) { b += v.capacity() * sizeof(v[0]); });
+        return b;
+    }
     /// Applies `f(mine, theirs)` to every per-particle array of this set and `other`.
     template <class F>
     void for_each_field_with(ParticleSet& other, F&& f) {

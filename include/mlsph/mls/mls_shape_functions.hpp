@@ -37,7 +37,9 @@ struct MlsSettings {
     int min_nodes = 0;
 };
 
-template <int Dim>
+/// Per-pair storage: N, grad N and (dW/dr)/r are computed in double and stored as Store (N,
+/// dW/dr / r) and GradStore (grad N): PairReal and GradReal by default (core/types.hpp).
+template <int Dim, class Store = PairReal, class GradStore = GradReal>
 class MlsShapeFunctions {
 public:
     static constexpr int basis_size = Dim + 1;
@@ -45,14 +47,22 @@ public:
     using VecD = Vec<Dim>;
     using VecB = Eigen::Matrix<Real, basis_size, 1>;
     using MatB = Eigen::Matrix<Real, basis_size, basis_size>;
+    using Scalar = Store;
+    using VecS = Eigen::Matrix<GradStore, Dim, 1>;
 
-    std::vector<Real> N;                ///< N_j(x_i) for pair p = (i, j)
-    std::vector<VecD> dN;               ///< grad N_j(x_i) for pair p = (i, j)
+    std::vector<Store> N;               ///< N_j(x_i) for pair p = (i, j)
+    std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
     /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
     /// solver's pairwise terms reuse it instead of evaluating the kernel again.
-    std::vector<Real> dWr;
+    std::vector<Store> dWr;
     std::vector<std::uint8_t> fallback; ///< per point: 1 if the order-0 fallback was used
     Index fallback_count = 0;
+
+    /// Bytes held (capacities) by the arrays.
+    std::size_t memory_bytes() const {
+        return N.capacity() * sizeof(Store) + dN.capacity() * sizeof(VecS) +
+               dWr.capacity() * sizeof(Store) + fallback.capacity();
+    }
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.
     /// With `active`, rows i with active[i] == 0 are skipped (left as they were): work that a
@@ -95,10 +105,12 @@ public:
     /// if the order-0 fallback was used. The nodes must include every node whose support
     /// covers x (else the reproducing identities do not hold). With dwr_out, (dW/dr)/r of the
     /// unweighted kernel is written there too.
-    template <class Kernel, class DisplacementFn, class VolumeFn>
+    /// The outputs may be float or double (computed in double either way).
+    template <class Kernel, class DisplacementFn, class VolumeFn, class NT, class DNT,
+              class DWT = Real>
     static bool evaluate_point(const Kernel& kernel, const MlsSettings& settings, Index count,
-                               DisplacementFn&& r_of, VolumeFn&& v_of, Real* N_out, VecD* dN_out,
-                               Real* dwr_out = nullptr) {
+                               DisplacementFn&& r_of, VolumeFn&& v_of, NT* N_out, DNT* dN_out,
+                               DWT* dwr_out = nullptr) {
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
@@ -112,26 +124,37 @@ public:
         // outer-product expression here cost about four times as many instructions).
         Real acc[Dim + 1][nsym] = {};
         int nodes = 0;
-        // The displacements are kept for pass 2 (rows longer than the buffer recompute them).
+        // The displacements, weights and weight gradients are kept in double for pass 2 (rows
+        // longer than the buffer recompute them): the outputs may be float.
         constexpr Index cached = 256;
         VecD r_buf[cached];
-        for (Index k = 0; k < count; ++k) {
-            const VecD r = r_of(k); // x - x_j
-            if (k < cached)
-                r_buf[k] = r;
+        Real w_buf[cached];
+        VecD gw_buf[cached];
+        // w and grad w of node k (from the buffer, or recomputed the same way beyond it).
+        auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw, Real* dwr) {
             const Real vj = vol ? v_of(k) : 1.0;
             const KernelSample ks = kernel.sample(r.norm());
+            if (dwr)
+                *dwr = ks.dw_over_r;
+            w = ks.w * vj;
+            gw = (ks.dw_over_r * vj) * r;
+        };
+        for (Index k = 0; k < count; ++k) {
+            const VecD r = r_of(k); // x - x_j
+            Real w, dwr_k;
+            VecD gw;
+            weight(k, r, w, gw, &dwr_k);
             if (dwr_out)
-                dwr_out[k] = ks.dw_over_r;
-            const Real w = ks.w * vj;
-            const Real dwr = ks.dw_over_r * vj;
+                dwr_out[k] = static_cast<DWT>(dwr_k);
+            if (k < cached) {
+                r_buf[k] = r;
+                w_buf[k] = w;
+                gw_buf[k] = gw;
+            }
             Real wdw[Dim + 1];
             wdw[0] = w;
             for (int d = 0; d < Dim; ++d)
-                wdw[1 + d] = dwr * r[d];
-            N_out[k] = w;
-            for (int d = 0; d < Dim; ++d)
-                dN_out[k][d] = wdw[1 + d];
+                wdw[1 + d] = gw[d];
             // A pair in the skin (beyond the support) has w = grad w = 0 and adds exact zeros:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
             nodes += w != 0.0 ? 1 : 0;
@@ -156,6 +179,17 @@ public:
                     acc[1 + d][0] += wdw[1 + d]; // grad S, for the order-0 fallback
             }
         }
+        // Node k's displacement, weight and weight gradient again, for the passes below.
+        auto node = [&](Index k, VecD& r, Real& w, VecD& gw) {
+            if (k < cached) {
+                r = r_buf[k];
+                w = w_buf[k];
+                gw = gw_buf[k];
+            } else {
+                r = r_of(k);
+                weight(k, r, w, gw, nullptr);
+            }
+        };
         const Real S = acc[0][0];
         VecD dS;
         for (int d = 0; d < Dim; ++d)
@@ -196,16 +230,20 @@ public:
         if (!ok) {
             if (!weighted) { // no weight at all: cannot happen with the self pair and V > 0
                 for (Index k = 0; k < count; ++k) {
-                    N_out[k] = 0.0;
+                    N_out[k] = 0;
                     dN_out[k].setZero();
                 }
                 return false;
             }
             const Real inv_S = 1.0 / S;
             for (Index k = 0; k < count; ++k) {
-                const Real w = N_out[k];
-                N_out[k] = w * inv_S;
-                dN_out[k] = dN_out[k] * inv_S - (w * inv_S * inv_S) * dS;
+                VecD r, gw;
+                Real w;
+                node(k, r, w, gw);
+                N_out[k] = static_cast<NT>(w * inv_S);
+                const VecD g = gw * inv_S - (w * inv_S * inv_S) * dS;
+                for (int d = 0; d < Dim; ++d)
+                    dN_out[k][d] = static_cast<typename DNT::Scalar>(g[d]);
             }
             return false;
         }
@@ -226,22 +264,23 @@ public:
         }
 
         for (Index k = 0; k < count; ++k) {
-            const VecD r = k < cached ? r_buf[k] : r_of(k);
+            VecD r, gw;
+            Real w;
+            node(k, r, w, gw);
             Real pj[Dim];
             for (int d = 0; d < Dim; ++d)
                 pj[d] = -r[d] * inv_h;
-            const Real w = N_out[k];
             Real ap = a[0];
             for (int d = 0; d < Dim; ++d)
                 ap += a[1 + d] * pj[d];
-            Real* dn = dN_out[k].data(); // element-wise: no vector temporary on the stack
             for (int e = 0; e < Dim; ++e) {
                 Real gp = G[e][0];
                 for (int d = 0; d < Dim; ++d)
                     gp += G[e][1 + d] * pj[d];
-                dn[e] = full ? w * gp + ap * dn[e] : w * gp;
+                dN_out[k][e] =
+                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gw[e] : w * gp);
             }
-            N_out[k] = w * ap;
+            N_out[k] = static_cast<NT>(w * ap);
         }
         return true;
     }

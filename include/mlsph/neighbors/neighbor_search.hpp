@@ -180,6 +180,20 @@ public:
         return moved;
     }
 
+    /// Bytes held (capacities) by the search's own arrays (cells, order, positions of the last
+    /// build, row buffers), not by the table.
+    std::size_t memory_bytes() const {
+        std::size_t b = cell_of_.capacity() * sizeof(cell_of_[0]) +
+                        cell_start_.capacity() * sizeof(PairIndex) +
+                        fill_.capacity() * sizeof(PairIndex) + sorted_.capacity() * sizeof(Index) +
+                        x_at_build_.capacity() * sizeof(VecD) +
+                        row_length_.capacity() * sizeof(Index) +
+                        thread_pairs_.capacity() * sizeof(std::size_t);
+        for (const auto& r : row_buffers_)
+            b += r.capacity() * sizeof(Index);
+        return b;
+    }
+
     /// Cells per direction of the last binning (for tests and diagnostics).
     const std::array<Index, Dim>& cells() const {
         return ncell_;

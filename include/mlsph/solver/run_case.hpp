@@ -10,6 +10,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mlsph {
@@ -55,6 +56,10 @@ struct RunSummary {
     std::int64_t rejected_steps = 0;
     double min_wall_distance = 0.0; ///< over the run, in units of dx (walls only)
     std::int64_t neighbour_builds = 0;
+    std::int64_t pairs = 0; ///< of the neighbour table at the end
+    /// Bytes held by the run's arrays at the end, by owner (Simulation::memory_account and the
+    /// runner's last-good copy of the state).
+    std::vector<std::pair<std::string, double>> memory;
     double min_dt = 0.0;
     std::int64_t frames = 0;
     std::filesystem::path output_directory;

@@ -142,6 +142,27 @@ public:
         rates<Viscous>();
     }
 
+    /// Bytes held by the solver's arrays (capacities), by owner: what a run's memory is made
+    /// of (docs/performance.md, "Memory").
+    struct MemoryItem {
+        const char* name;
+        std::size_t bytes;
+    };
+    std::vector<MemoryItem> memory_account() const {
+        auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+        return {
+            {"particles", ps_.memory_bytes()},
+            {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
+                                        cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
+                                        cap(stress_) + cap(reorder_done_)},
+            {"integrator copies", cap(x0_) + cap(v0_) + cap(acc0_) + cap(xdot0_) + cap(rho0_) +
+                                      cap(drho0_)},
+            {"neighbour search", search_.memory_bytes()},
+            {"neighbour table", table_.memory_bytes()},
+            {"shape functions", mls_.memory_bytes()},
+        };
+    }
+
     /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
     Real min_wall_distance() const {
         Real d = std::numeric_limits<Real>::infinity();
@@ -303,7 +324,7 @@ public:
             MatD L = MatD::Zero();
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p)
                 L.noalias() +=
-                    (vel_kin_[table_.neighbors[p]] - vel_kin_[i]) * mls_.dN[p].transpose();
+                    (vel_kin_[table_.neighbors[p]] - vel_kin_[i]) * grad_N(p).transpose();
             const MatD D = 0.5 * (L + L.transpose());
             const MatD Dd = D - (D.trace() / 3.0) * MatD::Identity();
             divergence[i] = L.trace();
@@ -525,9 +546,9 @@ private:
                     continue;
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
-                div += dv.dot(mls_.dN[p]);
+                div += dv.dot(grad_N(p));
                 if constexpr (Viscous)
-                    L.noalias() += dv * mls_.dN[p].transpose();
+                    L.noalias() += dv * grad_N(p).transpose();
             }
             div_[i] = div;
             Real pq = ps_.pressure[i];
@@ -568,8 +589,8 @@ private:
                     continue;
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
-                f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transposed(p, j)]);
-                xd += mls_.N[p] * vel_kin_[j];
+                f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
+                xd += Real(mls_.N[p]) * vel_kin_[j];
                 if (j == i || (alpha_av <= 0.0 && delta <= 0.0))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient of the MLS
@@ -724,6 +745,11 @@ private:
                 throw SimulationError(os.str());
             }
         }
+    }
+
+    // grad N of pair p in double (the shape functions may store float: PairReal).
+    VecD grad_N(PairIndex p) const {
+        return mls_.dN[static_cast<std::size_t>(p)].template cast<Real>();
     }
 
     ParticleSet<Dim> ps_;

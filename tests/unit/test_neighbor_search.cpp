@@ -238,12 +238,35 @@ TYPED_TEST(NeighborSearchTest, SameTableOnOneAndTwoThreadsAndOnReuse) {
     search.build(x, t1);
     omp_set_num_threads(2);
     search.build(y, t2); // t2 first holds another set's pairs
-    search.build(x, t2);
+    search.build(x, t2); // another particle count: through the per-thread buffers
+    auto same = [](const NeighborTable& a, const NeighborTable& b) {
+        EXPECT_EQ(a.offsets, b.offsets);
+        EXPECT_EQ(a.neighbors, b.neighbors);
+        EXPECT_EQ(a.transpose_slot, b.transpose_slot);
+    };
+    same(t1, t2);
+    search.build(x, t2); // in place, in the room the last build measured
+    same(t1, t2);
+    // Compressed by 15 %: about 40 % more pairs, more than the room, so buffers again; then in
+    // place once more, at 2 and at 1 thread.
+    std::vector<Vec<D>> xc = x;
+    for (auto& p : xc)
+        p *= 0.85;
+    NeighborSearch<D> fresh(R);
+    NeighborTable tc;
+    omp_set_num_threads(1);
+    fresh.build(xc, tc);
+    omp_set_num_threads(2);
+    search.build(xc, t2);
+    same(tc, t2);
+    search.build(xc, t2);
+    same(tc, t2);
+    omp_set_num_threads(1);
+    search.build(xc, t2);
+    same(tc, t2);
     omp_set_num_threads(saved);
-    EXPECT_EQ(t1.offsets, t2.offsets);
-    EXPECT_EQ(t1.neighbors, t2.neighbors);
-    EXPECT_EQ(t1.transpose_slot, t2.transpose_slot);
     expect_matches_brute_force<D>(x, R, {});
+    expect_matches_brute_force<D>(xc, R, {});
 }
 
 // The solver's cell sort permutes the particle arrays in place along the permutation's cycles:

@@ -78,39 +78,12 @@ public:
         t.radius = R;
         t.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
 
-        // Pass 1: one scan of the candidate cells; each thread keeps its rows, sorted, in its own
-        // buffer (a static schedule gives every thread the same rows in both loops below, and
-        // thread 0 the first rows). Thread 0's buffer is the table's own neighbour array (taken
-        // over from the last build, so its capacity is reused): its rows are already in place,
-        // and only the other threads' rows are copied after it. With one thread there is no
-        // second copy of the pairs at all.
-        const int nt = omp_get_max_threads();
-        if (static_cast<int>(row_buffers_.size()) < nt)
-            row_buffers_.resize(static_cast<std::size_t>(nt));
-        if (thread_pairs_.size() < static_cast<std::size_t>(nt) + 1)
-            thread_pairs_.resize(static_cast<std::size_t>(nt) + 1);
-        row_buffers_[0].swap(t.neighbors); // t.neighbors is rebuilt: its old content is void
-        row_length_.resize(static_cast<std::size_t>(n));
-        int team = 1;
-#pragma omp parallel
-        {
-            const int tid = omp_get_thread_num();
-#pragma omp single
-            team = omp_get_num_threads();
-            auto& buf = row_buffers_[static_cast<std::size_t>(tid)];
-            buf.clear();
-#pragma omp for schedule(static)
-            for (Index i = 0; i < n; ++i) {
-                const std::size_t start = buf.size();
-                for_each_candidate(i, x, [&](Index j) {
-                    if (domain_.displacement(x[i], x[j]).squaredNorm() <= R2)
-                        buf.push_back(j);
-                });
-                std::sort(buf.begin() + static_cast<std::ptrdiff_t>(start), buf.end());
-                row_length_[static_cast<std::size_t>(i)] = static_cast<Index>(buf.size() - start);
-            }
-            thread_pairs_[static_cast<std::size_t>(tid) + 1] = buf.size();
-        }
+        // Pass 1: one scan of the candidate cells, rows sorted, written straight into the table
+        // in place when the last build tells how many pairs each thread's rows hold (see
+        // fill_in_place); otherwise (first build, more threads, or a thread's rows outgrew
+        // their room) through per-thread buffers.
+        if (!fill_in_place(x, R2, t))
+            fill_through_buffers(x, R2, t);
         std::int64_t total = 0;
         Index longest = 0;
         for (Index i = 0; i < n; ++i) {
@@ -125,21 +98,9 @@ public:
             throw std::length_error("NeighborSearch: a row of " + std::to_string(longest) +
                                     " pairs, more than the table's limit of " +
                                     std::to_string(NeighborTable::max_row_size));
-
-        // Pass 2: thread 0's rows are in place; append the other threads' rows after them.
-        thread_pairs_[0] = 0;
-        for (int k = 0; k < team; ++k)
-            thread_pairs_[static_cast<std::size_t>(k) + 1] += thread_pairs_[static_cast<std::size_t>(k)];
-        t.neighbors.swap(row_buffers_[0]);
-        t.neighbors.resize(static_cast<std::size_t>(total));
+        if (static_cast<std::int64_t>(t.neighbors.size()) != total)
+            throw std::logic_error("NeighborSearch: pair count mismatch");
         t.transpose_slot.resize(static_cast<std::size_t>(total));
-#pragma omp parallel for schedule(static)
-        for (int k = 1; k < team; ++k) {
-            const auto& buf = row_buffers_[static_cast<std::size_t>(k)];
-            std::copy(buf.begin(), buf.end(),
-                      t.neighbors.begin() +
-                          static_cast<std::ptrdiff_t>(thread_pairs_[static_cast<std::size_t>(k)]));
-        }
 
         // Pass 3: the transposed pair of every pair (the relation is symmetric: the squared
         // distance of (i, j) and (j, i) is computed from exactly negated displacements), as its
@@ -188,7 +149,9 @@ public:
                         fill_.capacity() * sizeof(PairIndex) + sorted_.capacity() * sizeof(Index) +
                         x_at_build_.capacity() * sizeof(VecD) +
                         row_length_.capacity() * sizeof(Index) +
-                        thread_pairs_.capacity() * sizeof(std::size_t);
+                        (thread_pairs_.capacity() + last_thread_pairs_.capacity() +
+                         room_.capacity() + used_.capacity()) *
+                            sizeof(std::size_t);
         for (const auto& r : row_buffers_)
             b += r.capacity() * sizeof(Index);
         return b;
@@ -275,6 +238,146 @@ private:
             sorted_[static_cast<std::size_t>(fill_[cell_of_[i]]++)] = i;
     }
 
+    // Chunk k of n rows among `team` threads (the rows a static schedule would give thread k).
+    static Index chunk_begin(Index n, int team, int k) {
+        return static_cast<Index>(static_cast<std::int64_t>(n) * k / team);
+    }
+
+    // Rows straight into t.neighbors: thread k gets room for the pairs its chunk of rows held at
+    // the last build plus 4 % and 256, writes its rows there, and the filled parts are moved
+    // together (in thread order, always downwards: memmove). No second copy of the pairs, and
+    // t.neighbors keeps its capacity. False (and nothing usable written) when there is no last
+    // build with the same particle count and team size, or when a thread ran out of room.
+    bool fill_in_place(const std::vector<VecD>& x, Real R2, NeighborTable& t) {
+        const Index n = static_cast<Index>(x.size());
+        const int team = omp_get_max_threads();
+        if (static_cast<Index>(row_length_.size()) != n || last_team_ != team ||
+            static_cast<int>(last_thread_pairs_.size()) != team)
+            return false;
+        if (room_.size() < static_cast<std::size_t>(team) + 1)
+            room_.resize(static_cast<std::size_t>(team) + 1);
+        if (used_.size() < static_cast<std::size_t>(team))
+            used_.resize(static_cast<std::size_t>(team));
+        if (row_buffers_.size() < static_cast<std::size_t>(team))
+            row_buffers_.resize(static_cast<std::size_t>(team));
+        room_[0] = 0;
+        for (int k = 0; k < team; ++k)
+            room_[static_cast<std::size_t>(k) + 1] =
+                room_[static_cast<std::size_t>(k)] +
+                last_thread_pairs_[static_cast<std::size_t>(k)] +
+                last_thread_pairs_[static_cast<std::size_t>(k)] / 25 + 256;
+        t.neighbors.resize(room_[static_cast<std::size_t>(team)]);
+        bool full = false;
+        int got = team;
+#pragma omp parallel num_threads(team) reduction(|| : full)
+        {
+            const int k = omp_get_thread_num();
+#pragma omp single
+            got = omp_get_num_threads();
+            if (got == team) {
+                auto& row = row_buffers_[static_cast<std::size_t>(k)]; // one row at a time
+                std::size_t pos = room_[static_cast<std::size_t>(k)];
+                const std::size_t stop = room_[static_cast<std::size_t>(k) + 1];
+                const Index hi = chunk_begin(n, team, k + 1);
+                for (Index i = chunk_begin(n, team, k); i < hi; ++i) {
+                    row.clear();
+                    for_each_candidate(i, x, [&](Index j) {
+                        if (domain_.displacement(x[i], x[j]).squaredNorm() <= R2)
+                            row.push_back(j);
+                    });
+                    std::sort(row.begin(), row.end());
+                    if (pos + row.size() > stop) {
+                        full = true;
+                        break;
+                    }
+                    std::copy(row.begin(), row.end(),
+                              t.neighbors.begin() + static_cast<std::ptrdiff_t>(pos));
+                    pos += row.size();
+                    row_length_[static_cast<std::size_t>(i)] = static_cast<Index>(row.size());
+                }
+                used_[static_cast<std::size_t>(k)] = pos - room_[static_cast<std::size_t>(k)];
+            }
+        }
+        if (full || got != team)
+            return false;
+        std::size_t dest = used_[0];
+        for (int k = 1; k < team; ++k) {
+            const std::size_t len = used_[static_cast<std::size_t>(k)];
+            std::copy(t.neighbors.begin() + static_cast<std::ptrdiff_t>(room_[static_cast<std::size_t>(k)]),
+                      t.neighbors.begin() + static_cast<std::ptrdiff_t>(room_[static_cast<std::size_t>(k)] + len),
+                      t.neighbors.begin() + static_cast<std::ptrdiff_t>(dest)); // dest <= source
+            dest += len;
+        }
+        t.neighbors.resize(dest);
+        for (int k = 0; k < team; ++k)
+            last_thread_pairs_[static_cast<std::size_t>(k)] = used_[static_cast<std::size_t>(k)];
+        return true;
+    }
+
+    // Each thread keeps its rows, sorted, in its own buffer, and they are then copied into the
+    // table in thread order; thread 0's buffer is the table's own array, so only the other
+    // threads' rows are copied (with one thread, nothing is). The other threads' buffers are
+    // freed afterwards: this path runs at the first build (before the shape functions exist)
+    // and when rows have grown, and its buffers must not stay in the run's memory.
+    void fill_through_buffers(const std::vector<VecD>& x, Real R2, NeighborTable& t) {
+        const Index n = static_cast<Index>(x.size());
+        const int team = omp_get_max_threads();
+        if (row_buffers_.size() < static_cast<std::size_t>(team))
+            row_buffers_.resize(static_cast<std::size_t>(team));
+        if (thread_pairs_.size() < static_cast<std::size_t>(team) + 1)
+            thread_pairs_.resize(static_cast<std::size_t>(team) + 1);
+        row_buffers_[0].swap(t.neighbors); // t.neighbors is rebuilt: its old content is void
+        row_length_.resize(static_cast<std::size_t>(n));
+        int got = team;
+#pragma omp parallel num_threads(team)
+        {
+            const int k = omp_get_thread_num();
+#pragma omp single
+            got = omp_get_num_threads();
+            auto& buf = row_buffers_[static_cast<std::size_t>(k)];
+            buf.clear();
+            const int m = omp_get_num_threads();
+            const Index hi = chunk_begin(n, m, k + 1);
+            for (Index i = chunk_begin(n, m, k); i < hi; ++i) {
+                const std::size_t start = buf.size();
+                for_each_candidate(i, x, [&](Index j) {
+                    if (domain_.displacement(x[i], x[j]).squaredNorm() <= R2)
+                        buf.push_back(j);
+                });
+                std::sort(buf.begin() + static_cast<std::ptrdiff_t>(start), buf.end());
+                row_length_[static_cast<std::size_t>(i)] = static_cast<Index>(buf.size() - start);
+            }
+            thread_pairs_[static_cast<std::size_t>(k) + 1] = buf.size();
+        }
+        last_thread_pairs_.assign(thread_pairs_.begin() + 1, thread_pairs_.begin() + 1 + got);
+        last_team_ = got;
+        room_.resize(static_cast<std::size_t>(got) + 1); // fill_in_place's, sized here
+        used_.resize(static_cast<std::size_t>(got));
+        thread_pairs_[0] = 0;
+        for (int k = 0; k < got; ++k)
+            thread_pairs_[static_cast<std::size_t>(k) + 1] += thread_pairs_[static_cast<std::size_t>(k)];
+        t.neighbors.swap(row_buffers_[0]);
+        // Room for the next build's fill_in_place now, while nothing else is large (the first
+        // build comes before the shape functions exist): growing it later would hold two copies.
+        std::size_t room = 0;
+        for (int k = 0; k < got; ++k)
+            room += last_thread_pairs_[static_cast<std::size_t>(k)] +
+                    last_thread_pairs_[static_cast<std::size_t>(k)] / 25 + 256;
+        if (t.neighbors.capacity() < room)
+            t.neighbors.reserve(room);
+        t.neighbors.resize(thread_pairs_[static_cast<std::size_t>(got)]);
+        for (int k = 0; k < got; ++k) {
+            auto& buf = row_buffers_[static_cast<std::size_t>(k)];
+            if (k > 0)
+                std::copy(buf.begin(), buf.end(),
+                          t.neighbors.begin() + static_cast<std::ptrdiff_t>(
+                                                    thread_pairs_[static_cast<std::size_t>(k)]));
+            std::vector<Index> small; // back to the one-row buffer of fill_in_place
+            small.reserve(1024);
+            buf.swap(small);
+        }
+    }
+
     std::array<Index, Dim> cell_coord(const VecD& xi) const {
         std::array<Index, Dim> c{};
         for (int k = 0; k < Dim; ++k) {
@@ -333,9 +436,11 @@ private:
     std::vector<PairIndex> cell_start_, fill_;
     std::vector<Index> sorted_;
     std::vector<VecD> x_at_build_;
-    /// Per thread, reused across builds; [0] lends its storage to the table's neighbours.
+    /// Per thread: one row (fill_in_place) or all the thread's rows (fill_through_buffers).
     std::vector<std::vector<Index>> row_buffers_;
     std::vector<std::size_t> thread_pairs_; ///< pairs found by each thread, then their starts
+    std::vector<std::size_t> last_thread_pairs_, room_, used_; ///< fill_in_place's layout
+    int last_team_ = 0;
     std::vector<Index> row_length_;
     std::int64_t builds_ = 0;
 };

@@ -20,6 +20,7 @@
 #include "mlsph/neighbors/neighbor_table.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -122,72 +123,110 @@ public:
         // that the updates are whole-vector operations kept in registers.
         // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
         // outer-product expression here cost about four times as many instructions).
-        Real acc[Dim + 1][nsym] = {};
+        // Structure of arrays across the pairs of the row, in blocks of `cached` pairs: (a) the
+        // displacements and volumes are gathered, (b) kernel, weight and weight gradient of every
+        // pair (element-wise: vectorised), (c) the moment sums in L lanes, pair k adding to lane
+        // k % L (vectorised without reassociating any one sum; the lanes are added in a fixed
+        // order at the end, so the result does not depend on the thread count). The blocks go
+        // from the last to the first, so that the buffers end up holding the first block for
+        // pass 2; nodes beyond it are recomputed there.
+        constexpr int L = 4;
+        constexpr Index cached = 256; // a multiple of L
+        alignas(64) Real rs[Dim][cached];
+        alignas(64) Real vs[cached];
+        alignas(64) Real ws[cached];
+        alignas(64) Real gs[Dim][cached];
+        alignas(64) Real dws[cached];
+        Real lane[Dim + 1][nsym][L] = {};
         int nodes = 0;
-        // The displacements, weights and weight gradients are kept in double for pass 2 (rows
-        // longer than the buffer recompute them): the outputs may be float.
-        constexpr Index cached = 256;
-        VecD r_buf[cached];
-        Real w_buf[cached];
-        VecD gw_buf[cached];
-        // w and grad w of node k (from the buffer, or recomputed the same way beyond it).
-        auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw, Real* dwr) {
+        // w and grad w of node k computed alone (pass 2 beyond the first block).
+        auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw) {
             const Real vj = vol ? v_of(k) : 1.0;
             const KernelSample ks = kernel.sample(r.norm());
-            if (dwr)
-                *dwr = ks.dw_over_r;
             w = ks.w * vj;
             gw = (ks.dw_over_r * vj) * r;
         };
-        for (Index k = 0; k < count; ++k) {
-            const VecD r = r_of(k); // x - x_j
-            Real w, dwr_k;
-            VecD gw;
-            weight(k, r, w, gw, &dwr_k);
-            if (dwr_out)
-                dwr_out[k] = static_cast<DWT>(dwr_k);
-            if (k < cached) {
-                r_buf[k] = r;
-                w_buf[k] = w;
-                gw_buf[k] = gw;
+        const Index nblocks = (count + cached - 1) / cached;
+        for (Index blk = nblocks - 1; blk >= 0; --blk) {
+            const Index b0 = blk * cached;
+            const Index m = std::min(cached, count - b0);
+            const Index mp = (m + L - 1) / L * L;
+            for (Index k = 0; k < m; ++k) { // (a)
+                const VecD r = r_of(b0 + k); // x - x_j
+                for (int d = 0; d < Dim; ++d)
+                    rs[d][k] = r[d];
+                vs[k] = vol ? v_of(b0 + k) : 1.0;
             }
-            Real wdw[Dim + 1];
-            wdw[0] = w;
-            for (int d = 0; d < Dim; ++d)
-                wdw[1 + d] = gw[d];
+            for (Index k = m; k < mp; ++k) { // padding: zero volume, so zero weight
+                for (int d = 0; d < Dim; ++d)
+                    rs[d][k] = 0.0;
+                vs[k] = 0.0;
+            }
+            for (Index k = 0; k < mp; ++k) { // (b)
+                Real r2 = 0.0;
+                for (int d = 0; d < Dim; ++d)
+                    r2 += rs[d][k] * rs[d][k];
+                const KernelSample ks = kernel.sample(std::sqrt(r2));
+                dws[k] = ks.dw_over_r;
+                ws[k] = ks.w * vs[k];
+                const Real dwv = ks.dw_over_r * vs[k];
+                for (int d = 0; d < Dim; ++d)
+                    gs[d][k] = dwv * rs[d][k];
+            }
+            if (dwr_out)
+                for (Index k = 0; k < m; ++k)
+                    dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
             // A pair in the skin (beyond the support) has w = grad w = 0 and adds exact zeros:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
-            nodes += w != 0.0 ? 1 : 0;
-            // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
-            const VecD pv = r * (-inv_h); // one packed product: no scalar stores to reload
-            Real u[nsym];
-            u[0] = 1.0;
-            for (int d = 0; d < Dim; ++d)
-                u[1 + d] = pv[d];
-            int c = basis_size;
-            for (int ra = 0; ra < Dim; ++ra)
-                for (int cb = ra; cb < Dim; ++cb, ++c)
-                    u[c] = pv[ra] * pv[cb];
-            for (int e = 0; e < nsym; ++e)
-                acc[0][e] += u[e] * wdw[0];
-            if (full) {
-                for (int d = 0; d < Dim; ++d)
+            for (Index k = 0; k < m; ++k)
+                nodes += ws[k] != 0.0 ? 1 : 0;
+            for (Index k0 = 0; k0 < mp; k0 += L) { // (c)
+                for (int l = 0; l < L; ++l) {
+                    const Index k = k0 + l;
+                    // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
+                    Real pv[Dim];
+                    for (int d = 0; d < Dim; ++d)
+                        pv[d] = rs[d][k] * (-inv_h);
+                    Real u[nsym];
+                    u[0] = 1.0;
+                    for (int d = 0; d < Dim; ++d)
+                        u[1 + d] = pv[d];
+                    int c = basis_size;
+                    for (int ra = 0; ra < Dim; ++ra)
+                        for (int cb = ra; cb < Dim; ++cb, ++c)
+                            u[c] = pv[ra] * pv[cb];
                     for (int e = 0; e < nsym; ++e)
-                        acc[1 + d][e] += u[e] * wdw[1 + d];
-            } else {
-                for (int d = 0; d < Dim; ++d)
-                    acc[1 + d][0] += wdw[1 + d]; // grad S, for the order-0 fallback
+                        lane[0][e][l] += u[e] * ws[k];
+                    if (full) {
+                        for (int d = 0; d < Dim; ++d)
+                            for (int e = 0; e < nsym; ++e)
+                                lane[1 + d][e][l] += u[e] * gs[d][k];
+                    } else {
+                        for (int d = 0; d < Dim; ++d)
+                            lane[1 + d][0][l] += gs[d][k]; // grad S, for the order-0 fallback
+                    }
+                }
             }
         }
+        Real acc[Dim + 1][nsym];
+        for (int q = 0; q < Dim + 1; ++q)
+            for (int e = 0; e < nsym; ++e) {
+                Real sum = lane[q][e][0];
+                for (int l = 1; l < L; ++l)
+                    sum += lane[q][e][l];
+                acc[q][e] = sum;
+            }
         // Node k's displacement, weight and weight gradient again, for the passes below.
         auto node = [&](Index k, VecD& r, Real& w, VecD& gw) {
             if (k < cached) {
-                r = r_buf[k];
-                w = w_buf[k];
-                gw = gw_buf[k];
+                for (int d = 0; d < Dim; ++d) {
+                    r[d] = rs[d][k];
+                    gw[d] = gs[d][k];
+                }
+                w = ws[k];
             } else {
                 r = r_of(k);
-                weight(k, r, w, gw, nullptr);
+                weight(k, r, w, gw);
             }
         };
         const Real S = acc[0][0];
@@ -263,7 +302,27 @@ public:
                 G[d][c] = g[c];
         }
 
-        for (Index k = 0; k < count; ++k) {
+        // The first block straight from the arrays (element-wise: vectorised), the rest through
+        // node().
+        const Index first = std::min(count, cached);
+        for (Index k = 0; k < first; ++k) {
+            const Real w = ws[k];
+            Real pj[Dim];
+            for (int d = 0; d < Dim; ++d)
+                pj[d] = -rs[d][k] * inv_h;
+            Real ap = a[0];
+            for (int d = 0; d < Dim; ++d)
+                ap += a[1 + d] * pj[d];
+            for (int e = 0; e < Dim; ++e) {
+                Real gp = G[e][0];
+                for (int d = 0; d < Dim; ++d)
+                    gp += G[e][1 + d] * pj[d];
+                dN_out[k][e] =
+                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
+            }
+            N_out[k] = static_cast<NT>(w * ap);
+        }
+        for (Index k = first; k < count; ++k) {
             VecD r, gw;
             Real w;
             node(k, r, w, gw);

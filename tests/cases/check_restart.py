@@ -115,7 +115,8 @@ def compare_runs(ref, other, what):
     sa = json.load(open(os.path.join(ref, NAME + "_summary.json")))
     sb = json.load(open(os.path.join(other, NAME + "_summary.json")))
     for k in sa:
-        if k in ("wall_seconds", "particle_steps_per_second", "threads", "checkpoint"):
+        if k in ("wall_seconds", "particle_steps_per_second", "threads", "checkpoint",
+                 "memory_bytes", "memory_bytes_total"):  # capacities, not state
             continue
         check(sa[k] == sb[k], f"{what}: summary {k}: {sa[k]} vs {sb[k]}")
     leftovers = glob.glob(os.path.join(other, ".*.tmp"))

@@ -328,7 +328,7 @@ TEST(MlsFallback, CoplanarPointsIn3D) {
         ASSERT_TRUE(std::isfinite(mls.N[p]) && mls.dN[p].allFinite());
 }
 
-// The solver stores the per-pair data as PairReal (float by default): the values are computed in
+// The solver may store the per-pair data in float (MLSPH_PAIR_FLOAT; (dW/dr)/r always): computed in
 // double and rounded once when stored, so the float arrays are exactly the double ones rounded,
 // for both derivatives and both weightings, including order-0 fallback rows (a sparse corner).
 TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
@@ -344,7 +344,7 @@ TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
         for (auto derivative : {MlsDerivative::Full, MlsDerivative::Diffuse}) {
             const MlsSettings set{weighting, derivative, 1e6};
             MlsShapeFunctions<D, double, double> dbl;
-            MlsShapeFunctions<D, float, float> flt;
+            MlsShapeFunctions<D, float, float, float> flt;
             dbl.compute(kernel, s.x, s.volume, t, set);
             flt.compute(kernel, s.x, s.volume, t, set);
             ASSERT_EQ(dbl.fallback, flt.fallback);

@@ -270,8 +270,9 @@ INSTANTIATE_TEST_SUITE_P(Threads, StepAllocations, ::testing::Values(1, 2),
 // and Simulation::memory_account() holds no more than that plus the build's room (4 % + 256 a
 // thread); the per-particle arrays are counted once (no second copy of the particles: the cell
 // sort permutes in place). Budget at 25 pairs a particle (2D, h = 1.3 dx, skin 0.1 of the
-// support: the 1e6-particle dam break has 24.8): at most 1200 bytes a particle with grad N in
-// double, at most 1 KiB with MLSPH_GRAD_FLOAT; the runner's last-good copy of the state included.
+// support: the 1e6-particle dam break has 24.8): at most 1300 bytes a particle with N and grad N
+// in double, at most 1 KiB with MLSPH_PAIR_FLOAT; the runner's last-good copy of the state
+// included.
 TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
     const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
     Sim2 sim(build_scene<2>(spec), fluid_materials(spec), solver_settings(spec));
@@ -280,8 +281,8 @@ TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
     const double n = sim.particles().size();
     const double pairs = static_cast<double>(sim.table().num_pairs());
     constexpr std::size_t per_pair = sizeof(Index) + sizeof(NeighborTable::Slot) +
-                                     2 * sizeof(PairReal) + 2 * sizeof(GradReal);
-    static_assert(per_pair == (sizeof(GradReal) == 4 ? 22 : 30) + (sizeof(PairReal) - 4) * 2);
+                                     3 * sizeof(ShapeReal) + sizeof(KernelPairReal);
+    static_assert(per_pair == (sizeof(ShapeReal) == 4 ? 22 : 34) + (sizeof(KernelPairReal) - 4));
     double total = 0.0, pair_arrays = 0.0;
     for (const auto& m : sim.memory_account()) {
         total += static_cast<double>(m.bytes);
@@ -307,5 +308,5 @@ TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
                 "particle\n",
                 pairs / n, per_pair, (total + last_good_bytes) / n, fixed, at25);
     EXPECT_LE(fixed, 440.0); // 415 at 1e6 particles; a small scene has more capacity slack
-    EXPECT_LE(at25, sizeof(GradReal) == 4 ? 1024.0 : 1200.0);
+    EXPECT_LE(at25, sizeof(ShapeReal) == 4 ? 1024.0 : 1300.0);
 }

@@ -10,23 +10,24 @@ using Real = double;
 using Index =
     std::int32_t; // particle and pair indices (2^31 pairs is ~70M particles at 30 neighbours)
 using PairIndex = std::int64_t;
-/// Storage of the per-pair shape-function data, computed in double either way
-/// (docs/performance.md measures both):
-///  - PairReal: N and (dW/dr)/r, float unless built with MLSPH_PAIR_DOUBLE (CMake option). They
-///    enter the motion equation (10) and the pairwise viscosity and diffusion, which stay
-///    exactly antisymmetric in float (the same double rounds to the same float);
-///  - GradReal: grad N, double unless built with MLSPH_GRAD_FLOAT. In float, the internal
-///    forces of (9) no longer sum to zero to double round-off (about 1e-9 of their scale on
-///    the free blob of tests/unit/test_solver.cpp instead of 1e-16), so double is the default.
+/// Storage of the solver's per-pair shape-function data, computed in double either way
+/// (docs/performance.md measures both; MlsShapeFunctions itself defaults to double):
+///  - KernelPairReal: (dW/dr)/r, float unless built with MLSPH_PAIR_DOUBLE (CMake option). It
+///    enters only the pairwise viscosity and diffusion, which stay exactly antisymmetric in
+///    float (the same double rounds to the same float);
+///  - ShapeReal: N and grad N, double unless built with MLSPH_PAIR_FLOAT. In float, sum_j N_j = 1
+///    holds only to about 2e-8 (a uniform stream moves at 1 + 2e-8 of its speed) and the
+///    internal forces of (9) cancel only to about 1e-9 of their scale instead of double
+///    round-off, so double is the default.
 #ifdef MLSPH_PAIR_DOUBLE
-using PairReal = double;
+using KernelPairReal = double;
 #else
-using PairReal = float;
+using KernelPairReal = float;
 #endif
-#ifdef MLSPH_GRAD_FLOAT
-using GradReal = float;
+#ifdef MLSPH_PAIR_FLOAT
+using ShapeReal = float;
 #else
-using GradReal = double;
+using ShapeReal = double;
 #endif
 
 template <int Dim>

@@ -38,9 +38,10 @@ struct MlsSettings {
     int min_nodes = 0;
 };
 
-/// Per-pair storage: N, grad N and (dW/dr)/r are computed in double and stored as Store (N,
-/// dW/dr / r) and GradStore (grad N): PairReal and GradReal by default (core/types.hpp).
-template <int Dim, class Store = PairReal, class GradStore = GradReal>
+/// Per-pair storage: N, grad N and (dW/dr)/r are computed in double and stored as Store (N),
+/// GradStore (grad N) and DwStore ((dW/dr)/r); double by default, the solver picks ShapeReal and
+/// KernelPairReal (core/types.hpp).
+template <int Dim, class Store = double, class GradStore = Store, class DwStore = Store>
 class MlsShapeFunctions {
 public:
     static constexpr int basis_size = Dim + 1;
@@ -55,14 +56,14 @@ public:
     std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
     /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
     /// solver's pairwise terms reuse it instead of evaluating the kernel again.
-    std::vector<Store> dWr;
+    std::vector<DwStore> dWr;
     std::vector<std::uint8_t> fallback; ///< per point: 1 if the order-0 fallback was used
     Index fallback_count = 0;
 
     /// Bytes held (capacities) by the arrays.
     std::size_t memory_bytes() const {
         return N.capacity() * sizeof(Store) + dN.capacity() * sizeof(VecS) +
-               dWr.capacity() * sizeof(Store) + fallback.capacity();
+               dWr.capacity() * sizeof(DwStore) + fallback.capacity();
     }
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.

@@ -110,7 +110,8 @@ public:
     const ParticleSet<Dim>& particles() const { return ps_; }
     ParticleSet<Dim>& particles() { return ps_; }
     const NeighborTable& table() const { return table_; }
-    const MlsShapeFunctions<Dim>& shape_functions() const { return mls_; }
+    using ShapeFunctions = MlsShapeFunctions<Dim, ShapeReal, ShapeReal, KernelPairReal>;
+    const ShapeFunctions& shape_functions() const { return mls_; }
     const std::vector<VecD>& acceleration() const { return acc_; }
     const std::vector<VecD>& particle_velocity() const { return xdot_; }
     const std::vector<FluidMaterial>& fluids() const { return fluids_; }
@@ -747,7 +748,7 @@ private:
         }
     }
 
-    // grad N of pair p in double (the shape functions may store float: PairReal).
+    // grad N of pair p in double (the shape functions may store float: ShapeReal).
     VecD grad_N(PairIndex p) const {
         return mls_.dN[static_cast<std::size_t>(p)].template cast<Real>();
     }
@@ -760,7 +761,7 @@ private:
     Kernel kernel_;
     NeighborSearch<Dim> search_;
     NeighborTable table_;
-    MlsShapeFunctions<Dim> mls_;
+    ShapeFunctions mls_;
     VecD g_ = VecD::Zero();
     bool viscous_ = false, multi_fluid_ = false;
     Real c_max_ = 0.0;

@@ -1,11 +1,15 @@
 // The cell-list pair table against brute force (all pairs), in 2D and 3D, open and periodic,
 // on random, clustered and lattice sets (particles exactly on cell faces and exactly at the
 // radius), one particle and sets with many empty cells; transposed pairs; the skin criterion.
+#include "mlsph/core/particle_set.hpp"
 #include "mlsph/neighbors/neighbor_search.hpp"
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <numeric>
 #include <random>
 
 using namespace mlsph;
@@ -35,11 +39,11 @@ void expect_matches_brute_force(const std::vector<Vec<Dim>>& x, Real R, const Do
         ASSERT_EQ(row, ref[static_cast<std::size_t>(i)]) << "row " << i;
         for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
             const Index j = t.neighbors[p];
-            const PairIndex q = t.transpose[p];
+            const PairIndex q = t.transposed(p);
             ASSERT_GE(q, t.begin(j));
             ASSERT_LT(q, t.end(j));
             ASSERT_EQ(t.neighbors[q], i);
-            ASSERT_EQ(t.transpose[q], p);
+            ASSERT_EQ(t.transposed(q), p);
         }
     }
 }
@@ -158,7 +162,7 @@ TYPED_TEST(NeighborSearchTest, OneParticleAndEmpty) {
     search.build(one, t);
     ASSERT_EQ(t.num_pairs(), 1);
     EXPECT_EQ(t.neighbors[0], 0);
-    EXPECT_EQ(t.transpose[0], 0);
+    EXPECT_EQ(t.transposed(0), 0);
     std::vector<Vec<D>> none;
     search.build(none, t);
     EXPECT_EQ(t.num_particles(), 0);
@@ -217,6 +221,81 @@ TYPED_TEST(NeighborSearchTest, SkinKeepsTheTableValidUntilHalfTheSkin) {
     x[3][0] += 0.51 * skin;
     EXPECT_TRUE(search.needs_rebuild(x));
     EXPECT_EQ(search.builds(), 1);
+}
+
+// Rows found by the second thread are copied after the first thread's, which are built in the
+// table's own array: the table must not depend on the thread count, nor on the table's old
+// content (one search object building into a table that held another set's pairs).
+TYPED_TEST(NeighborSearchTest, SameTableOnOneAndTwoThreadsAndOnReuse) {
+    constexpr int D = TypeParam::value;
+    const auto x = random_set<D>(D == 2 ? 3000 : 2000, 1.0, 11u);
+    const auto y = random_set<D>(D == 2 ? 1500 : 1000, 1.0, 12u);
+    const Real R = D == 2 ? 0.04 : 0.1;
+    const int saved = omp_get_max_threads();
+    NeighborSearch<D> search(R);
+    NeighborTable t1, t2;
+    omp_set_num_threads(1);
+    search.build(x, t1);
+    omp_set_num_threads(2);
+    search.build(y, t2); // t2 first holds another set's pairs
+    search.build(x, t2); // another particle count: through the per-thread buffers
+    auto same = [](const NeighborTable& a, const NeighborTable& b) {
+        EXPECT_EQ(a.offsets, b.offsets);
+        EXPECT_EQ(a.neighbors, b.neighbors);
+        EXPECT_EQ(a.transpose_slot, b.transpose_slot);
+    };
+    same(t1, t2);
+    search.build(x, t2); // in place, in the room the last build measured
+    same(t1, t2);
+    // Compressed by 15 %: about 40 % more pairs, more than the room, so buffers again; then in
+    // place once more, at 2 and at 1 thread.
+    std::vector<Vec<D>> xc = x;
+    for (auto& p : xc)
+        p *= 0.85;
+    NeighborSearch<D> fresh(R);
+    NeighborTable tc;
+    omp_set_num_threads(1);
+    fresh.build(xc, tc);
+    omp_set_num_threads(2);
+    search.build(xc, t2);
+    same(tc, t2);
+    search.build(xc, t2);
+    same(tc, t2);
+    omp_set_num_threads(1);
+    search.build(xc, t2);
+    same(tc, t2);
+    omp_set_num_threads(saved);
+    expect_matches_brute_force<D>(x, R, {});
+    expect_matches_brute_force<D>(xc, R, {});
+}
+
+// The solver's cell sort permutes the particle arrays in place along the permutation's cycles:
+// the same result as the gather into a second copy, on the cell order of a random set and on a
+// random permutation (long cycles), including fixed points.
+TEST(ParticleSet, ReorderInPlaceEqualsGather) {
+    const auto x = random_set<2>(2000, 1.0, 21u);
+    NeighborSearch<2> search(0.05);
+    std::vector<Index> shuffled(x.size());
+    std::iota(shuffled.begin(), shuffled.end(), 0);
+    std::shuffle(shuffled.begin() + 10, shuffled.end(), std::mt19937(5u));
+    for (const std::vector<Index>& perm : {search.cell_order(x), shuffled}) {
+        ParticleSet<2> a;
+        for (std::size_t k = 0; k < x.size(); ++k)
+            a.add(x[k], -x[k], 1.0 + k, 0.5 + k, static_cast<std::int32_t>(k % 3),
+                  k % 2 ? ParticleKind::Wall : ParticleKind::Fluid);
+        ParticleSet<2> b = a;
+        std::vector<std::uint8_t> done;
+        a.reorder(perm);
+        b.reorder_in_place(perm, done);
+        EXPECT_EQ(a.position, b.position);
+        EXPECT_EQ(a.velocity, b.velocity);
+        EXPECT_EQ(a.density, b.density);
+        EXPECT_EQ(a.mass, b.mass);
+        EXPECT_EQ(a.volume, b.volume);
+        EXPECT_EQ(a.fluid, b.fluid);
+        EXPECT_EQ(a.kind, b.kind);
+        EXPECT_EQ(a.id, b.id);
+    }
 }
 
 TEST(NeighborSearch, RejectsBadInput) {

@@ -417,8 +417,12 @@ TEST(ViscousOperator, OddEvenModeOfTheLayersIsSeenOnlyByThePairwiseOperators) {
                     static_cast<int>(op), r, expected);
         if (op == ViscousOperator::Mls)
             EXPECT_LT(std::abs(r), 1e-9);
-        else
-            EXPECT_NEAR(r, op == ViscousOperator::Morris ? expected : expected / M, 1e-9);
+        else // (dW/dr)/r is stored per pair in float (docs/performance.md: storage policy),
+             // rounded from double: each pair term is off by up to 2^-24 relative, so the sum
+             // matches the double lattice sum to about 1e-7 (it matched to 1e-9 while it was
+             // stored in double)
+            EXPECT_NEAR(r, op == ViscousOperator::Morris ? expected : expected / M,
+                        1e-7 * expected);
     }
 }
 

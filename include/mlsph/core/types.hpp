@@ -10,6 +10,25 @@ using Real = double;
 using Index =
     std::int32_t; // particle and pair indices (2^31 pairs is ~70M particles at 30 neighbours)
 using PairIndex = std::int64_t;
+/// Storage of the solver's per-pair shape-function data, computed in double either way
+/// (docs/performance.md measures both; MlsShapeFunctions itself defaults to double):
+///  - KernelPairReal: (dW/dr)/r, float unless built with MLSPH_PAIR_DOUBLE (CMake option). It
+///    enters only the pairwise viscosity and diffusion, which stay exactly antisymmetric in
+///    float (the same double rounds to the same float);
+///  - ShapeReal: N and grad N, double unless built with MLSPH_PAIR_FLOAT. In float, sum_j N_j = 1
+///    holds only to about 2e-8 (a uniform stream moves at 1 + 2e-8 of its speed) and the
+///    internal forces of (9) cancel only to about 1e-9 of their scale instead of double
+///    round-off, so double is the default.
+#ifdef MLSPH_PAIR_DOUBLE
+using KernelPairReal = double;
+#else
+using KernelPairReal = float;
+#endif
+#ifdef MLSPH_PAIR_FLOAT
+using ShapeReal = float;
+#else
+using ShapeReal = double;
+#endif
 
 template <int Dim>
 using Vec = Eigen::Matrix<Real, Dim, 1>;

@@ -20,6 +20,7 @@
 #include "mlsph/neighbors/neighbor_table.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -37,7 +38,10 @@ struct MlsSettings {
     int min_nodes = 0;
 };
 
-template <int Dim>
+/// Per-pair storage: N, grad N and (dW/dr)/r are computed in double and stored as Store (N),
+/// GradStore (grad N) and DwStore ((dW/dr)/r); double by default, the solver picks ShapeReal and
+/// KernelPairReal (core/types.hpp).
+template <int Dim, class Store = double, class GradStore = Store, class DwStore = Store>
 class MlsShapeFunctions {
 public:
     static constexpr int basis_size = Dim + 1;
@@ -45,14 +49,22 @@ public:
     using VecD = Vec<Dim>;
     using VecB = Eigen::Matrix<Real, basis_size, 1>;
     using MatB = Eigen::Matrix<Real, basis_size, basis_size>;
+    using Scalar = Store;
+    using VecS = Eigen::Matrix<GradStore, Dim, 1>;
 
-    std::vector<Real> N;                ///< N_j(x_i) for pair p = (i, j)
-    std::vector<VecD> dN;               ///< grad N_j(x_i) for pair p = (i, j)
+    std::vector<Store> N;               ///< N_j(x_i) for pair p = (i, j)
+    std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
     /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
     /// solver's pairwise terms reuse it instead of evaluating the kernel again.
-    std::vector<Real> dWr;
+    std::vector<DwStore> dWr;
     std::vector<std::uint8_t> fallback; ///< per point: 1 if the order-0 fallback was used
     Index fallback_count = 0;
+
+    /// Bytes held (capacities) by the arrays.
+    std::size_t memory_bytes() const {
+        return N.capacity() * sizeof(Store) + dN.capacity() * sizeof(VecS) +
+               dWr.capacity() * sizeof(DwStore) + fallback.capacity();
+    }
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.
     /// With `active`, rows i with active[i] == 0 are skipped (left as they were): work that a
@@ -63,10 +75,7 @@ public:
                  const Domain<Dim>& domain = {},
                  const std::vector<std::uint8_t>* active = nullptr) {
         const Index n = table.num_particles();
-        N.resize(static_cast<std::size_t>(table.num_pairs()));
-        dN.resize(static_cast<std::size_t>(table.num_pairs()));
-        dWr.resize(static_cast<std::size_t>(table.num_pairs()));
-        fallback.assign(static_cast<std::size_t>(n), 0);
+        size_for(table);
         Index count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
         for (Index i = 0; i < n; ++i)
@@ -77,18 +86,14 @@ public:
 
     /// The same for the listed rows only (the others are left as they were). A list, not a
     /// mask, so that the threads share the rows that cost work evenly: with a mask a static
-    /// split of all particles gives one thread the cheap rows of idle walls (measured in
-    /// docs/performance.md).
+    /// split of all particles gives one thread the cheap rows of idle walls
+    /// (docs/performance.md, optimisation log).
     template <class Kernel>
     void compute_rows(const Kernel& kernel, const std::vector<VecD>& x,
                       const std::vector<Real>& volume, const NeighborTable& table,
                       const MlsSettings& settings, const Domain<Dim>& domain,
                       const std::vector<Index>& rows) {
-        const Index n = table.num_particles();
-        N.resize(static_cast<std::size_t>(table.num_pairs()));
-        dN.resize(static_cast<std::size_t>(table.num_pairs()));
-        dWr.resize(static_cast<std::size_t>(table.num_pairs()));
-        fallback.assign(static_cast<std::size_t>(n), 0);
+        size_for(table);
         const Index m = static_cast<Index>(rows.size());
         Index count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
@@ -98,6 +103,15 @@ public:
                          ? 0
                          : 1;
         fallback_count = count;
+    }
+
+    /// Pair arrays sized for the table (capacity kept: no allocation once the run is going);
+    /// no row flagged as a fallback yet.
+    void size_for(const NeighborTable& table) {
+        N.resize(static_cast<std::size_t>(table.num_pairs()));
+        dN.resize(static_cast<std::size_t>(table.num_pairs()));
+        dWr.resize(static_cast<std::size_t>(table.num_pairs()));
+        fallback.assign(static_cast<std::size_t>(table.num_particles()), 0);
     }
 
     /// One particle's row: N_j(x_i), grad N_j(x_i) for the pairs of row i. False on fallback.
@@ -120,10 +134,12 @@ public:
     /// if the order-0 fallback was used. The nodes must include every node whose support
     /// covers x (else the reproducing identities do not hold). With dwr_out, (dW/dr)/r of the
     /// unweighted kernel is written there too.
-    template <class Kernel, class DisplacementFn, class VolumeFn>
+    /// The outputs may be float or double (computed in double either way).
+    template <class Kernel, class DisplacementFn, class VolumeFn, class NT, class DNT,
+              class DWT = Real>
     static bool evaluate_point(const Kernel& kernel, const MlsSettings& settings, Index count,
-                               DisplacementFn&& r_of, VolumeFn&& v_of, Real* N_out, VecD* dN_out,
-                               Real* dwr_out = nullptr) {
+                               DisplacementFn&& r_of, VolumeFn&& v_of, NT* N_out, DNT* dN_out,
+                               DWT* dwr_out = nullptr) {
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
@@ -135,52 +151,112 @@ public:
         // that the updates are whole-vector operations kept in registers.
         // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
         // outer-product expression here cost about four times as many instructions).
-        Real acc[Dim + 1][nsym] = {};
+        // Structure of arrays across the pairs of the row, in blocks of `cached` pairs: (a) the
+        // displacements and volumes are gathered, (b) kernel, weight and weight gradient of every
+        // pair (element-wise: vectorised), (c) the moment sums in L lanes, pair k adding to lane
+        // k % L (vectorised without reassociating any one sum; the lanes are added in a fixed
+        // order at the end, so the result does not depend on the thread count). The blocks go
+        // from the last to the first, so that the buffers end up holding the first block for
+        // pass 2; nodes beyond it are recomputed there.
+        constexpr int L = 4;
+        constexpr Index cached = 256; // a multiple of L
+        alignas(64) Real rs[Dim][cached];
+        alignas(64) Real vs[cached];
+        alignas(64) Real ws[cached];
+        alignas(64) Real gs[Dim][cached];
+        alignas(64) Real dws[cached];
+        Real lane[Dim + 1][nsym][L] = {};
         int nodes = 0;
-        // The displacements are kept for pass 2 (rows longer than the buffer recompute them).
-        constexpr Index cached = 256;
-        VecD r_buf[cached];
-        for (Index k = 0; k < count; ++k) {
-            const VecD r = r_of(k); // x - x_j
-            if (k < cached)
-                r_buf[k] = r;
+        // w and grad w of node k computed alone (pass 2 beyond the first block).
+        auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw) {
             const Real vj = vol ? v_of(k) : 1.0;
             const KernelSample ks = kernel.sample(r.norm());
+            w = ks.w * vj;
+            gw = (ks.dw_over_r * vj) * r;
+        };
+        const Index nblocks = (count + cached - 1) / cached;
+        for (Index blk = nblocks - 1; blk >= 0; --blk) {
+            const Index b0 = blk * cached;
+            const Index m = std::min(cached, count - b0);
+            const Index mp = (m + L - 1) / L * L;
+            for (Index k = 0; k < m; ++k) { // (a)
+                const VecD r = r_of(b0 + k); // x - x_j
+                for (int d = 0; d < Dim; ++d)
+                    rs[d][k] = r[d];
+                vs[k] = vol ? v_of(b0 + k) : 1.0;
+            }
+            for (Index k = m; k < mp; ++k) { // padding: zero volume, so zero weight
+                for (int d = 0; d < Dim; ++d)
+                    rs[d][k] = 0.0;
+                vs[k] = 0.0;
+            }
+            for (Index k = 0; k < mp; ++k) { // (b)
+                Real r2 = 0.0;
+                for (int d = 0; d < Dim; ++d)
+                    r2 += rs[d][k] * rs[d][k];
+                const KernelSample ks = kernel.sample(std::sqrt(r2));
+                dws[k] = ks.dw_over_r;
+                ws[k] = ks.w * vs[k];
+                const Real dwv = ks.dw_over_r * vs[k];
+                for (int d = 0; d < Dim; ++d)
+                    gs[d][k] = dwv * rs[d][k];
+            }
             if (dwr_out)
-                dwr_out[k] = ks.dw_over_r;
-            const Real w = ks.w * vj;
-            const Real dwr = ks.dw_over_r * vj;
-            Real wdw[Dim + 1];
-            wdw[0] = w;
-            for (int d = 0; d < Dim; ++d)
-                wdw[1 + d] = dwr * r[d];
-            N_out[k] = w;
-            for (int d = 0; d < Dim; ++d)
-                dN_out[k][d] = wdw[1 + d];
+                for (Index k = 0; k < m; ++k)
+                    dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
             // A pair in the skin (beyond the support) has w = grad w = 0 and adds exact zeros:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
-            nodes += w != 0.0 ? 1 : 0;
-            // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
-            const VecD pv = r * (-inv_h); // one packed product: no scalar stores to reload
-            Real u[nsym];
-            u[0] = 1.0;
-            for (int d = 0; d < Dim; ++d)
-                u[1 + d] = pv[d];
-            int c = basis_size;
-            for (int ra = 0; ra < Dim; ++ra)
-                for (int cb = ra; cb < Dim; ++cb, ++c)
-                    u[c] = pv[ra] * pv[cb];
-            for (int e = 0; e < nsym; ++e)
-                acc[0][e] += u[e] * wdw[0];
-            if (full) {
-                for (int d = 0; d < Dim; ++d)
+            for (Index k = 0; k < m; ++k)
+                nodes += ws[k] != 0.0 ? 1 : 0;
+            for (Index k0 = 0; k0 < mp; k0 += L) { // (c)
+                for (int l = 0; l < L; ++l) {
+                    const Index k = k0 + l;
+                    // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
+                    Real pv[Dim];
+                    for (int d = 0; d < Dim; ++d)
+                        pv[d] = rs[d][k] * (-inv_h);
+                    Real u[nsym];
+                    u[0] = 1.0;
+                    for (int d = 0; d < Dim; ++d)
+                        u[1 + d] = pv[d];
+                    int c = basis_size;
+                    for (int ra = 0; ra < Dim; ++ra)
+                        for (int cb = ra; cb < Dim; ++cb, ++c)
+                            u[c] = pv[ra] * pv[cb];
                     for (int e = 0; e < nsym; ++e)
-                        acc[1 + d][e] += u[e] * wdw[1 + d];
-            } else {
-                for (int d = 0; d < Dim; ++d)
-                    acc[1 + d][0] += wdw[1 + d]; // grad S, for the order-0 fallback
+                        lane[0][e][l] += u[e] * ws[k];
+                    if (full) {
+                        for (int d = 0; d < Dim; ++d)
+                            for (int e = 0; e < nsym; ++e)
+                                lane[1 + d][e][l] += u[e] * gs[d][k];
+                    } else {
+                        for (int d = 0; d < Dim; ++d)
+                            lane[1 + d][0][l] += gs[d][k]; // grad S, for the order-0 fallback
+                    }
+                }
             }
         }
+        Real acc[Dim + 1][nsym];
+        for (int q = 0; q < Dim + 1; ++q)
+            for (int e = 0; e < nsym; ++e) {
+                Real sum = lane[q][e][0];
+                for (int l = 1; l < L; ++l)
+                    sum += lane[q][e][l];
+                acc[q][e] = sum;
+            }
+        // Node k's displacement, weight and weight gradient again, for the passes below.
+        auto node = [&](Index k, VecD& r, Real& w, VecD& gw) {
+            if (k < cached) {
+                for (int d = 0; d < Dim; ++d) {
+                    r[d] = rs[d][k];
+                    gw[d] = gs[d][k];
+                }
+                w = ws[k];
+            } else {
+                r = r_of(k);
+                weight(k, r, w, gw);
+            }
+        };
         const Real S = acc[0][0];
         VecD dS;
         for (int d = 0; d < Dim; ++d)
@@ -221,16 +297,20 @@ public:
         if (!ok) {
             if (!weighted) { // no weight at all: cannot happen with the self pair and V > 0
                 for (Index k = 0; k < count; ++k) {
-                    N_out[k] = 0.0;
+                    N_out[k] = 0;
                     dN_out[k].setZero();
                 }
                 return false;
             }
             const Real inv_S = 1.0 / S;
             for (Index k = 0; k < count; ++k) {
-                const Real w = N_out[k];
-                N_out[k] = w * inv_S;
-                dN_out[k] = dN_out[k] * inv_S - (w * inv_S * inv_S) * dS;
+                VecD r, gw;
+                Real w;
+                node(k, r, w, gw);
+                N_out[k] = static_cast<NT>(w * inv_S);
+                const VecD g = gw * inv_S - (w * inv_S * inv_S) * dS;
+                for (int d = 0; d < Dim; ++d)
+                    dN_out[k][d] = static_cast<typename DNT::Scalar>(g[d]);
             }
             return false;
         }
@@ -250,23 +330,44 @@ public:
                 G[d][c] = g[c];
         }
 
-        for (Index k = 0; k < count; ++k) {
-            const VecD r = k < cached ? r_buf[k] : r_of(k);
+        // The first block straight from the arrays (element-wise: vectorised), the rest through
+        // node().
+        const Index first = std::min(count, cached);
+        for (Index k = 0; k < first; ++k) {
+            const Real w = ws[k];
             Real pj[Dim];
             for (int d = 0; d < Dim; ++d)
-                pj[d] = -r[d] * inv_h;
-            const Real w = N_out[k];
+                pj[d] = -rs[d][k] * inv_h;
             Real ap = a[0];
             for (int d = 0; d < Dim; ++d)
                 ap += a[1 + d] * pj[d];
-            Real* dn = dN_out[k].data(); // element-wise: no vector temporary on the stack
             for (int e = 0; e < Dim; ++e) {
                 Real gp = G[e][0];
                 for (int d = 0; d < Dim; ++d)
                     gp += G[e][1 + d] * pj[d];
-                dn[e] = full ? w * gp + ap * dn[e] : w * gp;
+                dN_out[k][e] =
+                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
             }
-            N_out[k] = w * ap;
+            N_out[k] = static_cast<NT>(w * ap);
+        }
+        for (Index k = first; k < count; ++k) {
+            VecD r, gw;
+            Real w;
+            node(k, r, w, gw);
+            Real pj[Dim];
+            for (int d = 0; d < Dim; ++d)
+                pj[d] = -r[d] * inv_h;
+            Real ap = a[0];
+            for (int d = 0; d < Dim; ++d)
+                ap += a[1 + d] * pj[d];
+            for (int e = 0; e < Dim; ++e) {
+                Real gp = G[e][0];
+                for (int d = 0; d < Dim; ++d)
+                    gp += G[e][1 + d] * pj[d];
+                dN_out[k][e] =
+                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gw[e] : w * gp);
+            }
+            N_out[k] = static_cast<NT>(w * ap);
         }
         return true;
     }

@@ -126,7 +126,8 @@ public:
     const ParticleSet<Dim>& particles() const { return ps_; }
     ParticleSet<Dim>& particles() { return ps_; }
     const NeighborTable& table() const { return table_; }
-    const MlsShapeFunctions<Dim>& shape_functions() const { return mls_; }
+    using ShapeFunctions = MlsShapeFunctions<Dim, ShapeReal, ShapeReal, KernelPairReal>;
+    const ShapeFunctions& shape_functions() const { return mls_; }
     const std::vector<VecD>& acceleration() const { return acc_; }
     const std::vector<VecD>& particle_velocity() const { return xdot_; }
     const std::vector<FluidMaterial>& fluids() const { return fluids_; }
@@ -164,6 +165,27 @@ public:
     /// Selects the viscous operator of the later evaluations (the micro-benchmarks compare them
     /// on one scene).
     void set_viscous_operator(ViscousOperator op) { s_.viscous_operator = op; }
+
+    /// Bytes held by the solver's arrays (capacities), by owner: what a run's memory is made
+    /// of (docs/performance.md, "Memory").
+    struct MemoryItem {
+        const char* name;
+        std::size_t bytes;
+    };
+    std::vector<MemoryItem> memory_account() const {
+        auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+        return {
+            {"particles", ps_.memory_bytes()},
+            {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
+                                        cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
+                                        cap(stress_) + cap(reorder_done_)},
+            {"integrator copies", cap(x0_) + cap(v0_) + cap(acc0_) + cap(xdot0_) + cap(rho0_) +
+                                      cap(drho0_)},
+            {"neighbour search", search_.memory_bytes()},
+            {"neighbour table", table_.memory_bytes()},
+            {"shape functions", mls_.memory_bytes()},
+        };
+    }
 
     /// Smallest signed distance of a fluid particle to a wall surface (inf without walls).
     Real min_wall_distance() const {
@@ -328,7 +350,7 @@ public:
             MatD L = MatD::Zero();
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p)
                 L.noalias() +=
-                    (vel_kin_[table_.neighbors[p]] - vel_kin_[i]) * mls_.dN[p].transpose();
+                    (vel_kin_[table_.neighbors[p]] - vel_kin_[i]) * grad_N(p).transpose();
             const MatD D = 0.5 * (L + L.transpose());
             const MatD Dd = D - (D.trace() / 3.0) * MatD::Identity();
             divergence[i] = L.trace();
@@ -447,11 +469,12 @@ private:
             return;
         if (rebuilds_since_sort_++ % s_.reorder_interval != 0)
             return;
-        // Through kept scratch arrays and the search's own permutation: no allocation in the
-        // time loop (tests/unit/test_step_allocations.cpp).
+        // In place (no second copy of the particle arrays), with a kept byte array of marks and
+        // the search's own permutation: no allocation in the time loop
+        // (tests/unit/test_step_allocations.cpp).
         const std::vector<Index>& perm = search_.cell_order(ps_.position);
-        ps_.reorder(perm, reorder_scratch_);
-        ParticleSet<Dim>::apply_permutation(wall_normal_, perm, normal_scratch_);
+        ps_.reorder_in_place(perm, reorder_done_);
+        ParticleSet<Dim>::permute_in_place(wall_normal_, perm, reorder_done_);
         // The table refers to the old order: force a rebuild.
         search_.build(ps_.position, table_);
     }
@@ -574,14 +597,14 @@ private:
                     continue;
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
-                div += dv.dot(mls_.dN[p]);
+                div += dv.dot(grad_N(p));
                 if constexpr (Viscous) {
                     if (mls_viscous)
-                        L.noalias() += dv * mls_.dN[p].transpose();
+                        L.noalias() += dv * grad_N(p).transpose();
                     if (normalise && j != i) {
                         const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
                                             .squaredNorm();
-                        moment -= ps_.volume[j] * mls_.dWr[p] * r2 * r2 / (r2 + eta2);
+                        moment -= ps_.volume[j] * Real(mls_.dWr[p]) * r2 * r2 / (r2 + eta2);
                     }
                 }
             }
@@ -624,8 +647,8 @@ private:
                     continue;
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
-                f.noalias() -= ps_.volume[j] * (stress_[j] * mls_.dN[table_.transpose[p]]);
-                xd += mls_.N[p] * vel_kin_[j];
+                f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
+                xd += Real(mls_.N[p]) * vel_kin_[j];
                 if (j == i || (alpha_av <= 0.0 && delta <= 0.0 && !morris && !shift))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient of the MLS
@@ -819,6 +842,11 @@ private:
         }
     }
 
+    // grad N of pair p in double (the shape functions may store float: ShapeReal).
+    VecD grad_N(PairIndex p) const {
+        return mls_.dN[static_cast<std::size_t>(p)].template cast<Real>();
+    }
+
     ParticleSet<Dim> ps_;
     WallGeometry<Dim> walls_;
     Domain<Dim> domain_;
@@ -827,7 +855,7 @@ private:
     Kernel kernel_;
     NeighborSearch<Dim> search_;
     NeighborTable table_;
-    MlsShapeFunctions<Dim> mls_;
+    ShapeFunctions mls_;
     VecD g_ = VecD::Zero();
     bool viscous_ = false, multi_fluid_ = false;
     Real c_max_ = 0.0;
@@ -843,8 +871,7 @@ private:
     std::vector<MatD> stress_;
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;
-    ParticleSet<Dim> reorder_scratch_; ///< the arrays of the order before the last cell sort
-    std::vector<VecD> normal_scratch_;
+    std::vector<std::uint8_t> reorder_done_; ///< the cell sort's in-place permutation marks
 
     Real time_ = 0.0, dt_ = 0.0, first_dt_ = 0.0;
     Real min_dt_seen_ = std::numeric_limits<Real>::infinity();

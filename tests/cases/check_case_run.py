@@ -7,14 +7,15 @@ Fails (exit 1) unless: the run ended normally at its end time; no particle was l
 particle came closer to a wall than the solver's margin; each fluid's mass is constant (to
 round-off: masses are fixed per particle, so the sum can only change by summation order); the
 total energy never rose above its start by more than 1 % of the initial potential energy (above
-the lowest fluid particle); no value in the time series is NaN.
+the lowest fluid particle); no value in the time series is NaN. The checks shared with
+tests/stress/check_stress_run.py are in tests/support/run_checks.py.
 """
 import argparse
-import csv
-import json
-import math
 import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from run_checks import energy_rise, load_run, series_problems, summary_problems  # noqa: E402
 
 
 def main():
@@ -25,33 +26,12 @@ def main():
     ap.add_argument("--end", type=float, required=True)
     ap.add_argument("--max-escaped", type=int, default=0)
     a = ap.parse_args()
-    problems = []
-    with open(os.path.join(a.outdir, a.basename + "_summary.json")) as f:
-        s = json.load(f)
-    if s["exit_code"] != 0:
-        problems.append(f"exit code {s['exit_code']}: {s['error']}")
-    if abs(s["simulated_time"] - a.end) > 1e-9 * a.end:
-        problems.append(f"stopped at t = {s['simulated_time']} instead of {a.end}")
-    if s["particles_lost"] != 0:
-        problems.append(f"{s['particles_lost']} particles lost")
-    if s["particles_escaped"] > a.max_escaped:
-        problems.append(f"{s['particles_escaped']} particles escaped over a wall")
-    if s["min_wall_distance_dx"] < s["wall_margin_dx"] * (1 - 1e-9):
-        problems.append(f"a fluid particle came within {s['min_wall_distance_dx']} dx of a wall "
-                        f"(margin {s['wall_margin_dx']} dx)")
-    for name, dm in zip(s["fluids"], s["mass_change"]):
-        if abs(dm) > 1e-12:
-            problems.append(f"mass of fluid {name} changed by {dm}")
-    rise = (s["energy_max"] - s["energy_start"]) / s["energy_scale"]
+    s, rows = load_run(a.outdir, a.basename)
+    problems = summary_problems(s, a.end, max_escaped=a.max_escaped)
+    rise = energy_rise(s)
     if rise > 0.01:
         problems.append(f"total energy rose by {rise:.3%} of the potential energy")
-    rows = list(csv.DictReader(open(os.path.join(a.outdir, a.basename + "_globals.csv"))))
-    if len(rows) < 3:
-        problems.append(f"only {len(rows)} rows in the time series")
-    for r in rows:
-        for k, v in r.items():
-            if not math.isfinite(float(v)):
-                problems.append(f"non-finite {k} at t = {r['time']}")
+    problems += series_problems(rows)
     for fl in a.fluids:
         m = [float(r["mass_" + fl]) for r in rows]
         if max(m) - min(m) > 1e-12 * max(m):

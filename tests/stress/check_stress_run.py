@@ -13,14 +13,15 @@ varies by about Ma^2 = 1 %. Particles thrown over a wall are allowed. With --max
 total energy must also never exceed its start by more than R times the potential-energy scale
 (the energy of a closed system cannot rise; 1 % is the solver's acceptance criterion). Without it
 the rise is only printed: the two-fluid row at coarse resolution gains energy
-(docs/robustness.md), which the stress matrix reports.
+(docs/robustness.md), which the stress matrix reports. The checks shared with
+tests/cases/check_case_run.py are in tests/support/run_checks.py.
 """
 import argparse
-import csv
-import json
-import math
 import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from run_checks import energy_rise, load_run, series_problems, summary_problems  # noqa: E402
 
 
 def main():
@@ -32,27 +33,9 @@ def main():
     ap.add_argument("--max-volume-drift", type=float, default=0.01)
     ap.add_argument("--max-energy-rise", type=float, default=None)
     a = ap.parse_args()
-    problems = []
-    s = json.load(open(os.path.join(a.outdir, a.basename + "_summary.json")))
-    if s["exit_code"] != 0:
-        problems.append(f"exit code {s['exit_code']}: {s['error']}")
-    if abs(s["simulated_time"] - a.end) > 1e-9 * a.end:
-        problems.append(f"stopped at t = {s['simulated_time']} instead of {a.end}")
-    if s["particles_lost"] != 0:
-        problems.append(f"{s['particles_lost']} particles lost")
-    if s["min_wall_distance_dx"] < s["wall_margin_dx"] * (1 - 1e-9):
-        problems.append(f"a fluid particle came within {s['min_wall_distance_dx']} dx of a wall "
-                        f"(margin {s['wall_margin_dx']} dx)")
-    for name, dm in zip(s["fluids"], s["mass_change"]):
-        if abs(dm) > 1e-12:
-            problems.append(f"mass of fluid {name} changed by {dm}")
-    rows = list(csv.DictReader(open(os.path.join(a.outdir, a.basename + "_globals.csv"))))
-    if len(rows) < 3:
-        problems.append(f"only {len(rows)} rows in the time series")
-    for r in rows:
-        for k, v in r.items():
-            if not math.isfinite(float(v)):
-                problems.append(f"non-finite {k} at t = {r['time']}")
+    s, rows = load_run(a.outdir, a.basename)
+    problems = summary_problems(s, a.end)  # particles thrown over a wall are allowed
+    problems += series_problems(rows)
     for fl in a.fluids:
         v = [float(r["volume_" + fl]) for r in rows]
         worst = max(abs(x / v[0] - 1.0) for x in v)
@@ -60,7 +43,7 @@ def main():
               f"(limit {a.max_volume_drift:.1%})")
         if not worst <= a.max_volume_drift:
             problems.append(f"volume of {fl} drifted by {worst:.3%}")
-    rise = (s["energy_max"] - s["energy_start"]) / s["energy_scale"]
+    rise = energy_rise(s)
     limit = ("not checked" if a.max_energy_rise is None else f"limit {a.max_energy_rise:.1%}")
     print(f"{a.basename}: {s['steps']} steps to t = {s['simulated_time']}, closest wall approach "
           f"{s['min_wall_distance_dx']:.3f} dx, lost {s['particles_lost']}, escaped "

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from .common import OPT, Run, fmt, pct, plt, read_reference, variant_sets, variants
+from .common import (OPT, Run, check, fmt, pct, plt, read_reference, run_status, save_figure,
+                     target_below, variant_rows, variant_runs, wall_time)
 
 TITLE = "Wall pressure at P1 (Buchner 2002, Marrone et al. 2011)"
 IMPLEMENTED = True
@@ -28,9 +29,7 @@ def runs():
         sets = [f"particles.spacing={H / n:.10g}", f"time.end={T / TS:.6g}"]
         out.append(Run("buchner", f"n{n}", CASE, sets, n=n, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:
-            for lab, w, d in variants()[1:]:
-                out.append(Run("buchner", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
-                               T_end=T, variant=lab))
+            out += variant_runs("buchner", f"n{n}", CASE, sets, n=n, T_end=T)
     return out
 
 
@@ -61,17 +60,10 @@ def analyse(rs, figdir):
         err[r.meta["n"]] = (et, ep)
         rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
                      f"{r.reached() * TS:.2f}", fmt(ts, 4), fmt(te, 4), pct(et), fmt(ps, 3), fmt(pe, 3),
-                     pct(ep), "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                     fmt(s["wall_seconds"], 3)])
+                     pct(ep), run_status(s), wall_time(s)])
     ns = [r.meta["n"] for r in main]
-    var_rows = []
-    for r in rs:
-        if r.meta["n"] == ns[0]:
-            s = r.summary()
-            et, ep, *_ = errors(r, ref)
-            var_rows.append([r.meta["variant"], fmt(r.meta["n"]), pct(et), pct(ep),
-                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                             fmt(s["wall_seconds"], 3)])
+    var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
+                            lambda r: [pct(e) for e in errors(r, ref)[:2]])
     p = plt()
     fig, ax = p.subplots(figsize=(8, 4.5))
     ax.plot(ref["time"], ref["P1"], "k.", ms=4, label="Buchner (2002), experiment")
@@ -84,24 +76,20 @@ def analyse(rs, figdir):
     ax.set_ylabel("p_P1 / (rho g H)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    figname = "buchner" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "buchner")
     targets, checks = [], []
     if OPT.quick:
         et, ep = err[ns[0]]
-        checks += [dict(what="impact peak time error", value=et, limit=QUICK_LIMIT_T, ok=et < QUICK_LIMIT_T),
-                   dict(what="impact peak value error", value=ep, limit=QUICK_LIMIT_P, ok=ep < QUICK_LIMIT_P)]
+        checks += [check("impact peak time error", et, QUICK_LIMIT_T),
+                   check("impact peak value error", ep, QUICK_LIMIT_P)]
     else:
         n = 40 if 40 in err else ns[-1]
         et, ep = err[n]
-        targets += [dict(what=f"impact peak time at P1, H/dx = {n}", value=pct(et), target="within 5 %",
-                         met=et < TARGET_T, note="" if et < TARGET_T else f"missed by {pct(et - TARGET_T)}"),
-                    dict(what=f"impact peak value at P1, H/dx = {n}", value=pct(ep), target="within 20 %",
-                         met=ep < TARGET_P, note="" if ep < TARGET_P else f"missed by {pct(ep - TARGET_P)}")]
-        checks += [dict(what="peak time", value=et, limit=TARGET_T, ok=et < TARGET_T),
-                   dict(what="peak value", value=ep, limit=TARGET_P, ok=ep < TARGET_P)]
+        targets += [target_below(f"impact peak time at P1, H/dx = {n}", et, TARGET_T, "within 5 %",
+                                 absolute=False),
+                    target_below(f"impact peak value at P1, H/dx = {n}", ep, TARGET_P,
+                                 "within 20 %", absolute=False)]
+        checks += [check("peak time", et, TARGET_T), check("peak value", ep, TARGET_P)]
     setup = ("Water column H = 0.6 m tall, 2H wide, against the left wall of a tank 5.366 H long (walls "
              "left, right, bottom; free slip), rho0 = 1000 kg/m3, c0 = 34.3 m/s = 10 sqrt(2 g H), "
              "default stabilised mode. Probe-averaging rule: P1 is the mean over a 3 cm segment of "

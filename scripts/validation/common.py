@@ -1,4 +1,6 @@
-"""Shared machinery of scripts/validate: running mlsph-run, reading its output, small numerics.
+"""Shared machinery of scripts/validate: running mlsph-run, reading its output, small numerics,
+and what the case modules share in runs() and analyse() (the MLS-variant runs, table columns
+and rows, checks and targets, figures).
 
 A run is one mlsph-run of a case file with --set overrides, in its own directory under the
 validation output. A finished run (summary with exit code 0, or 3 = stopped itself) with the
@@ -229,3 +231,70 @@ def plt():
     matplotlib.use("Agg")
     import matplotlib.pyplot as p
     return p
+
+
+# ---- what the case modules share in runs() and analyse() ----
+
+def variant_runs(case, label, case_file, sets, **meta):
+    """The MLS variants other than W-full (the case file's) of the run `label`: one Run each,
+    labelled LABEL-VARIANT, with the variant's overrides after `sets` and meta variant=VARIANT."""
+    return [Run(case, f"{label}-{lab}", case_file, sets + variant_sets(w, d), **meta, variant=lab)
+            for lab, w, d in variants()[1:]]
+
+
+def run_status(s):
+    """The 'run' column of a table, from a run's summary: ok, or the exit code it stopped with."""
+    return "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}"
+
+
+def wall_time(s):
+    """The 'wall time [s]' column of a table, from a run's summary."""
+    return fmt(s["wall_seconds"], 3)
+
+
+def variant_rows(runs, key, cells):
+    """The rows of a table of variants, one per run: [variant, meta[key], *cells(run), run
+    status, wall time]."""
+    rows = []
+    for r in runs:
+        s = r.summary()
+        rows.append([r.meta["variant"], fmt(r.meta[key])] + list(cells(r))
+                    + [run_status(s), wall_time(s)])
+    return rows
+
+
+def order_rows(errs, pairs, ratio):
+    """The rows of an observed-order table: for each pair (a, b) of resolutions, ["a / b", the
+    observed order of each error], where errs[a] is an error or a tuple of errors and
+    ratio(a, b) the ratio of the two spacings (coarse over fine)."""
+    rows = []
+    for a, b in pairs:
+        ea, eb = errs[a], errs[b]
+        if not isinstance(ea, tuple):
+            ea, eb = (ea,), (eb,)
+        rows.append([f"{a:g} / {b:g}"]
+                    + [fmt(observed_order(x, y, ratio(a, b))) for x, y in zip(ea, eb)])
+    return rows
+
+
+def check(what, value, limit, ok=None):
+    """A check of analyse(): passes if ok, which defaults to value < limit."""
+    return dict(what=what, value=value, limit=limit, ok=value < limit if ok is None else ok)
+
+
+def target_below(what, value, limit, target, absolute=True):
+    """A target of analyse() that `value`, a fraction, stays below `limit`; `target` says it in
+    words. Missed, the note gives the margin (in percentage points with `absolute`)."""
+    met = value < limit
+    note = "" if met else f"missed by {pct(value - limit)}" + (" (absolute)" if absolute else "")
+    return dict(what=what, value=pct(value), target=target, met=met, note=note)
+
+
+def save_figure(fig, figdir, name):
+    """Lays the figure out, writes it as FIGDIR/NAME.png (NAME_quick.png in the quick mode) at
+    110 dpi and closes it; returns the file name."""
+    fig.tight_layout()
+    figname = name + ("_quick" if OPT.quick else "") + ".png"
+    fig.savefig(f"{figdir}/{figname}", dpi=110)
+    plt().close(fig)
+    return figname

@@ -1,7 +1,8 @@
 """The two-fluid dam break (cases/dambreak2fluid.toml): fronts and the time they meet."""
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, plt, variant_sets, variants
+from .common import (OPT, Run, check, fmt, observed_order, plt, save_figure, variant_rows,
+                     variant_runs, wall_time)
 
 TITLE = "Two-fluid dam break: fronts and the time they meet (convergence)"
 IMPLEMENTED = True
@@ -24,9 +25,7 @@ def runs():
                 "output.csv_interval=0.002", 'output.formats=["hdf5"]']
         out.append(Run("dambreak2fluid", f"dx{dx:g}", CASE, sets, dx=dx, variant="W-full"))
         if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution
-            for lab, w, d in variants()[1:]:
-                out.append(Run("dambreak2fluid", f"dx{dx:g}-{lab}", CASE, sets + variant_sets(w, d),
-                               dx=dx, variant=lab))
+            out += variant_runs("dambreak2fluid", f"dx{dx:g}", CASE, sets, dx=dx)
     return out
 
 
@@ -59,8 +58,7 @@ def analyse(rs, figdir):
         tm[r.meta["dx"]] = (meet_time(r), float(np.interp(T_CMP, t, a)), float(np.interp(T_CMP, t, b)))
         rows.append([fmt(r.meta["dx"]), fmt(1.0 / r.meta["dx"]), fmt(s["fluid_particles"]),
                      fmt(s["particles"]), f"{r.reached():g}", fmt(tm[r.meta["dx"]][0], 4),
-                     fmt(tm[r.meta["dx"]][1], 4), fmt(tm[r.meta["dx"]][2], 4),
-                     fmt(s["wall_seconds"], 3)])
+                     fmt(tm[r.meta["dx"]][1], 4), fmt(tm[r.meta["dx"]][2], 4), wall_time(s)])
     order_rows = []
     dxs = [r.meta["dx"] for r in main]
     for a, b, c in zip(dxs, dxs[1:], dxs[2:]):
@@ -69,14 +67,9 @@ def analyse(rs, figdir):
             d1, d2 = abs(tm[a][j] - tm[b][j]), abs(tm[b][j] - tm[c][j])
             order_rows.append([what, f"{a:g} / {b:g} / {c:g}", fmt(d1), fmt(d2),
                                fmt(observed_order(d1, d2, b / c))])
-    var_rows = []
-    for r in rs:
-        if r.meta["dx"] == dxs[0]:
-            s = r.summary()
-            var_rows.append([r.meta["variant"], fmt(r.meta["dx"]), fmt(meet_time(r), 4),
-                             fmt(abs(meet_time(r) - tm[dxs[-1]][0]), 3),
-                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                             fmt(s["wall_seconds"], 3)])
+    var_rows = variant_rows([r for r in rs if r.meta["dx"] == dxs[0]], "dx",
+                            lambda r: [fmt(meet_time(r), 4),
+                                       fmt(abs(meet_time(r) - tm[dxs[-1]][0]), 3)])
     p = plt()
     fig, ax = p.subplots(figsize=(7, 4.5))
     for r in main:
@@ -90,23 +83,19 @@ def analyse(rs, figdir):
     ax.set_ylim(0.9, 3.1)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    figname = "dambreak2fluid" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "dambreak2fluid")
     checks, targets, notes = [], [], []
     if OPT.quick:
         m = tm[dxs[0]][0]
-        checks.append(dict(what="meeting time [s]", value=m, limit=list(QUICK_MEET),
-                           ok=QUICK_MEET[0] < m < QUICK_MEET[1]))
+        checks.append(check("meeting time [s]", m, list(QUICK_MEET),
+                            ok=QUICK_MEET[0] < m < QUICK_MEET[1]))
     elif len(dxs) >= 3:
         d1, d2 = abs(tm[dxs[0]][0] - tm[dxs[1]][0]), abs(tm[dxs[1]][0] - tm[dxs[2]][0])
         conv = d2 < d1
         targets.append(dict(what="meeting time converges (successive differences shrink)",
                             value=f"{fmt(d1)} s then {fmt(d2)} s", target="converging",
                             met=conv, note="" if conv else "the differences do not shrink"))
-        checks.append(dict(what="meeting time differences shrink", value=[d1, d2], limit="d2 < d1",
-                           ok=conv))
+        checks.append(check("meeting time differences shrink", [d1, d2], "d2 < d1", ok=conv))
     notes.append("No experiment exists for this case (the paper's set-up figure is missing from "
                  "our copy, docs/dambreak2fluid.md): this is a self-convergence study only.")
     setup = ("The headline case (docs/dambreak2fluid.md): fluids of 1000 and 2000 kg/m3 in 1 m x 2 m "

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, pct, plt, read_reference, variant_sets, variants
+from .common import (OPT, Run, check, fmt, observed_order, pct, plt, read_reference, run_status,
+                     save_figure, target_below, variant_rows, variant_runs, wall_time)
 
 TITLE = "Dam break surge front (Martin & Moyce 1952, Koshizuka & Oka 1996)"
 IMPLEMENTED = True
@@ -34,10 +35,9 @@ def runs():
                        [f"particles.spacing={dx:.10g}", f"time.end={T / T_SCALE:.6g}"],
                        adx=n, dx=dx, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution, cheap first
-            for lab, w, d in variants()[1:]:
-                out.append(Run("damfront", f"adx{n:g}-{lab}", CASE,
-                               [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"]
-                               + variant_sets(w, d), adx=n, dx=dx, T_end=T_CMP, variant=lab))
+            out += variant_runs("damfront", f"adx{n:g}", CASE,
+                                [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"],
+                                adx=n, dx=dx, T_end=T_CMP)
     return out
 
 
@@ -67,8 +67,7 @@ def analyse(rs, figdir):
         errs[r.meta["adx"]] = (e_mm, e_ko)
         rows.append([fmt(r.meta["adx"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
                      f"{r.reached() * T_SCALE:.2f} (of {r.meta['T_end']:g})",
-                     "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                     pct(e_mm), pct(e_ko), fmt(s["wall_seconds"], 3)])
+                     run_status(s), pct(e_mm), pct(e_ko), wall_time(s)])
     # observed order of the self-convergence of the front curve (T <= 3)
     order_rows = []
     curves = {r.meta["adx"]: front(r) for r in main}
@@ -83,16 +82,8 @@ def analyse(rs, figdir):
         order_rows.append([f"{a:g} / {b:g} / {c:g}", fmt(d1), fmt(d2),
                            fmt(observed_order(d1, d2, b / a))])
     # the MLS variants at the coarsest resolution
-    var_rows = []
-    for r in rs:
-        if r.meta["adx"] != res[0]:
-            continue
-        s = r.summary()
-        e_mm, _ = errors(r, mm)
-        e_ko, _ = errors(r, ko)
-        var_rows.append([r.meta["variant"], fmt(r.meta["adx"]), pct(e_mm), pct(e_ko),
-                         "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                         fmt(s["wall_seconds"], 3)])
+    var_rows = variant_rows([r for r in rs if r.meta["adx"] == res[0]], "adx",
+                            lambda r: [pct(errors(r, mm)[0]), pct(errors(r, ko)[0])])
 
     p = plt()
     fig, ax = p.subplots(figsize=(7, 4.5))
@@ -108,31 +99,25 @@ def analyse(rs, figdir):
     ax.set_ylabel("Z = x_front / a")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    figname = "damfront" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "damfront")
 
     targets, checks, notes = [], [], []
     if OPT.quick:
         e_ko = errs[res[0]][1]
-        checks.append(dict(what=f"mean relative front error vs Koshizuka & Oka, a/dx = {res[0]:g}",
-                           value=e_ko, limit=QUICK_LIMIT_KO, ok=e_ko < QUICK_LIMIT_KO))
+        checks.append(check(f"mean relative front error vs Koshizuka & Oka, a/dx = {res[0]:g}",
+                            e_ko, QUICK_LIMIT_KO))
     if 50 in errs:
         e_ko = errs[50][1]
-        targets.append(dict(what="mean relative front error vs Koshizuka & Oka at a/dx = 50",
-                            value=pct(e_ko), target="< 5 %", met=e_ko < TARGET_KO,
-                            note="" if e_ko < TARGET_KO else f"missed by {pct(e_ko - TARGET_KO)} (absolute)"))
-        checks.append(dict(what="front error vs K&O at a/dx = 50", value=e_ko, limit=TARGET_KO,
-                           ok=e_ko < TARGET_KO))
+        targets.append(target_below("mean relative front error vs Koshizuka & Oka at a/dx = 50",
+                                    e_ko, TARGET_KO, "< 5 %"))
+        checks.append(check("front error vs K&O at a/dx = 50", e_ko, TARGET_KO))
     for r in main:
         if r.meta["T_end"] >= 8:
             ok = r.summary()["exit_code"] == 0
             targets.append(dict(what=f"runs to T = 8 without blowing up, a/dx = {r.meta['adx']:g}",
                                 value=f"reached T = {r.reached() * T_SCALE:.2f}", target="T = 8",
                                 met=ok, note=""))
-            checks.append(dict(what=f"reached T = 8 at a/dx = {r.meta['adx']:g}", value=ok,
-                               limit=True, ok=ok))
+            checks.append(check(f"reached T = 8 at a/dx = {r.meta['adx']:g}", ok, True, ok=ok))
     sign = []
     for r in main:
         T, Z = front(r)

@@ -1,7 +1,8 @@
 """Elliptical drop (Monaghan 1994) against the ODE of analytic-benchmarks.md."""
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+from .common import (OPT, Run, check, fmt, order_rows, pct, plt, run_status, save_figure,
+                     target_below, variant_rows, variant_runs, wall_time)
 
 TITLE = "Elliptical drop (Monaghan 1994)"
 IMPLEMENTED = True
@@ -44,9 +45,8 @@ def runs():
         out.append(Run("ellipticaldrop", f"dx{dx:g}", CASE, [f"particles.spacing={dx:g}"], dx=dx,
                        variant="W-full"))
         if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution
-            for lab, w, d in variants()[1:]:
-                out.append(Run("ellipticaldrop", f"dx{dx:g}-{lab}", CASE,
-                               [f"particles.spacing={dx:g}"] + variant_sets(w, d), dx=dx, variant=lab))
+            out += variant_runs("ellipticaldrop", f"dx{dx:g}", CASE, [f"particles.spacing={dx:g}"],
+                                dx=dx)
     return out
 
 
@@ -78,18 +78,11 @@ def analyse(rs, figdir):
         e, b, bx, tf = error(r, ts, ys)
         err[r.meta["dx"]] = e
         rows.append([fmt(r.meta["dx"]), fmt(s["fluid_particles"]), f"{tf:g}", fmt(b, 5), fmt(bx, 5),
-                     pct(e), "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                     fmt(s["wall_seconds"], 3)])
+                     pct(e), run_status(s), wall_time(s)])
     dxs = [r.meta["dx"] for r in main]
-    order_rows = [[f"{a:g} / {b:g}", fmt(observed_order(err[a], err[b], a / b))]
-                  for a, b in zip(dxs, dxs[1:])]
-    var_rows = []
-    for r in rs:
-        if r.meta["dx"] == dxs[0]:
-            s = r.summary()
-            var_rows.append([r.meta["variant"], fmt(r.meta["dx"]), pct(error(r, ts, ys)[0]),
-                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                             fmt(s["wall_seconds"], 3)])
+    orders = order_rows(err, zip(dxs, dxs[1:]), lambda a, b: a / b)
+    var_rows = variant_rows([r for r in rs if r.meta["dx"] == dxs[0]], "dx",
+                            lambda r: [pct(error(r, ts, ys)[0])])
     p = plt()
     fig, (a1, a2) = p.subplots(1, 2, figsize=(10, 4))
     a1.plot(ts * 1e3, 1 / ys[:, 1], "k-", lw=2, label="ODE: semi-major 1/a")
@@ -111,21 +104,16 @@ def analyse(rs, figdir):
     a2.set_aspect("equal")
     a2.set_title(f"t = {T_END * 1e3:g} ms, dx = {fin.meta['dx']:g}", fontsize=9)
     a2.legend(fontsize=8)
-    fig.tight_layout()
-    figname = "ellipticaldrop" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "ellipticaldrop")
     targets, checks = [], []
     if OPT.quick:
         e = err[dxs[0]]
-        checks.append(dict(what="semi-major axis error at t = 0.0076 s", value=e, limit=QUICK_LIMIT,
-                           ok=e < QUICK_LIMIT))
+        checks.append(check("semi-major axis error at t = 0.0076 s", e, QUICK_LIMIT))
     else:
         e = err[dxs[-1]]
-        targets.append(dict(what=f"semi-major axis at t = 0.0076 s vs the ODE, dx = {dxs[-1]:g}",
-                            value=pct(e), target="< 1 %", met=e < TARGET,
-                            note="" if e < TARGET else f"missed by {pct(e - TARGET)} (absolute)"))
-        checks.append(dict(what="semi-major axis error", value=e, limit=TARGET, ok=e < TARGET))
+        targets.append(target_below(f"semi-major axis at t = 0.0076 s vs the ODE, dx = {dxs[-1]:g}",
+                                    e, TARGET, "< 1 %"))
+        checks.append(check("semi-major axis error", e, TARGET))
     setup = ("A unit disc (box [-1, 1]^2 cut by `inside = \"x^2 + y^2 < 1\"`) of inviscid fluid, "
              "rho0 = 1, c0 = 1400 m/s, gamma = 7, no walls, no gravity, with u = -100 x, v = 100 y and "
              "p = rho0 A0^2 (1 - x^2 - y^2) / 2 from the region's `velocity` and `pressure` expressions; "
@@ -137,7 +125,7 @@ def analyse(rs, figdir):
                 tables=[dict(title="Semi-axes at t = 0.0076 s",
                              columns=["dx [m]", "particles", "frame t [s]", "semi-major b [m]",
                                       "1/a (ODE) [m]", "error", "run", "wall time [s]"], rows=rows),
-                        dict(title="Observed order", columns=["dx", "order"], rows=order_rows),
+                        dict(title="Observed order", columns=["dx", "order"], rows=orders),
                         dict(title=f"MLS variants at dx = {dxs[0]:g}",
                              columns=["variant", "dx", "error", "run", "wall time [s]"], rows=var_rows)],
                 targets=targets, checks=checks, notes=[],

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+from .common import (OPT, Run, check, fmt, order_rows, pct, plt, save_figure, target_below,
+                     variant_rows, variant_runs, wall_time)
 
 TITLE = "Hydrostatic tank (Adami, Hu & Adams 2012)"
 IMPLEMENTED = True
@@ -32,9 +33,7 @@ def runs():
         sets = [f"particles.spacing={dx:g}", f"time.end={T:g}"]
         out.append(Run("hydrostatic", f"dx{dx:g}", CASE, sets, dx=dx, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution, cheap first
-            for lab, w, d in variants()[1:]:
-                out.append(Run("hydrostatic", f"dx{dx:g}-{lab}", CASE, sets + variant_sets(w, d),
-                               dx=dx, T_end=T, variant=lab))
+            out += variant_runs("hydrostatic", f"dx{dx:g}", CASE, sets, dx=dx, T_end=T)
     return out
 
 
@@ -83,21 +82,11 @@ def analyse(rs, figdir):
         res[r.meta["dx"]] = (ep, ev)
         rows.append([fmt(r.meta["dx"]), fmt(H / r.meta["dx"]), fmt(s["fluid_particles"]),
                      fmt(s["particles"]), f"{r.reached():g}", pct(ep), fmt(at), pct(ev),
-                     pct(speed_error(r, SETTLE)), pct(wall_probe_error(r)), fmt(s["wall_seconds"], 3)])
-    order_rows = []
+                     pct(speed_error(r, SETTLE)), pct(wall_probe_error(r)), wall_time(s)])
     dxs = sorted(res, reverse=True)
-    for a, b in zip(dxs, dxs[1:]):
-        order_rows.append([f"{a:g} / {b:g}", fmt(observed_order(res[a][0], res[b][0], a / b)),
-                           fmt(observed_order(res[a][1], res[b][1], a / b))])
-    var_rows = []
-    for r in rs:
-        if r.meta["dx"] != dxs[0]:
-            continue
-        s = r.summary()
-        ep, _ = pressure_error(r)
-        var_rows.append([r.meta["variant"], fmt(r.meta["dx"]), pct(ep), pct(speed_error(r)),
-                         "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                         fmt(s["wall_seconds"], 3)])
+    orders = order_rows(res, zip(dxs, dxs[1:]), lambda a, b: a / b)
+    var_rows = variant_rows([r for r in rs if r.meta["dx"] == dxs[0]], "dx",
+                            lambda r: [pct(pressure_error(r)[0]), pct(speed_error(r))])
 
     p = plt()
     fig, (a1, a2) = p.subplots(1, 2, figsize=(10, 4))
@@ -119,32 +108,24 @@ def analyse(rs, figdir):
     a2.legend(fontsize=8)
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    figname = "hydrostatic" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "hydrostatic")
 
     targets, checks = [], []
     fine = dxs[-1]
     ep, ev = res[fine]
     if OPT.quick:
-        checks.append(dict(what="L2 pressure error", value=ep, limit=QUICK_LIMIT_P, ok=ep < QUICK_LIMIT_P))
-        checks.append(dict(what="max spurious speed / sqrt(gH)", value=ev, limit=QUICK_LIMIT_V,
-                           ok=ev < QUICK_LIMIT_V))
+        checks.append(check("L2 pressure error", ep, QUICK_LIMIT_P))
+        checks.append(check("max spurious speed / sqrt(gH)", ev, QUICK_LIMIT_V))
         ew = wall_probe_error(main[0])
         # The sensor averages a linear profile, so it must read its centre value to about the
         # L2 error of the profile itself.
-        checks.append(dict(what="wall sensor vs rho g (H - 0.2)", value=ew, limit=QUICK_LIMIT_P,
-                           ok=ew < QUICK_LIMIT_P))
+        checks.append(check("wall sensor vs rho g (H - 0.2)", ew, QUICK_LIMIT_P))
     else:
-        targets.append(dict(what=f"L2 pressure error after t = {SETTLE:g} s (worst frame), dx = {fine:g}",
-                            value=pct(ep), target="< 1 %", met=ep < TARGET_P,
-                            note="" if ep < TARGET_P else f"missed by {pct(ep - TARGET_P)} (absolute)"))
-        targets.append(dict(what=f"max spurious speed over 10 s, dx = {fine:g}", value=pct(ev),
-                            target="< 0.5 % of sqrt(gH)", met=ev < TARGET_V,
-                            note="" if ev < TARGET_V else f"missed by {pct(ev - TARGET_V)} (absolute)"))
-        checks += [dict(what="L2 pressure error", value=ep, limit=TARGET_P, ok=ep < TARGET_P),
-                   dict(what="spurious speed", value=ev, limit=TARGET_V, ok=ev < TARGET_V)]
+        targets.append(target_below(f"L2 pressure error after t = {SETTLE:g} s (worst frame), "
+                                    f"dx = {fine:g}", ep, TARGET_P, "< 1 %"))
+        targets.append(target_below(f"max spurious speed over 10 s, dx = {fine:g}", ev, TARGET_V,
+                                    "< 0.5 % of sqrt(gH)"))
+        checks += [check("L2 pressure error", ep, TARGET_P), check("spurious speed", ev, TARGET_V)]
     setup = (f"Water H = {H} m deep in a tank 2 m wide and 1 m tall (walls left, right, bottom; "
              f"free slip), g = {G} m/s2, rho0 = {RHO:g} kg/m3, c0 = 29.7 m/s = 10 sqrt(gH), run "
              f"for 10 s from the hydrostatic start of the solver (docs/formulation.md Sec. 8: "
@@ -183,7 +164,7 @@ def analyse(rs, figdir):
                                       f"same, t >= {SETTLE:g} s", "wall sensor error",
                                       "wall time [s]"], rows=rows),
                         dict(title="Observed order", columns=["dx", "pressure error", "speed"],
-                             rows=order_rows),
+                             rows=orders),
                         dict(title=f"MLS variants at dx = {dxs[0]:g} m",
                              columns=["variant", "dx [m]", "L2 pressure error", "max speed / sqrt(gH)",
                                       "run", "wall time [s]"], rows=var_rows)],

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+from .common import (OPT, Run, check, fmt, order_rows, pct, plt, run_status, save_figure,
+                     target_below, variant_rows, variant_runs, wall_time)
 
 TITLE = "Start-up plane Poiseuille flow (Morris, Fox & Zhu 1997)"
 IMPLEMENTED = True
@@ -61,9 +62,7 @@ def runs():
                                sets + [f"physics.viscous_operator={op}"], n=n, variant=f"op {op}",
                                op=op))
         if k == 0 and not OPT.quick:
-            for lab, w, d in variants()[1:]:
-                out.append(Run("poiseuille", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
-                               variant=lab))
+            out += variant_runs("poiseuille", f"n{n}", CASE, sets, n=n)
     return out
 
 
@@ -96,10 +95,9 @@ def analyse(rs, figdir):
         err[r.meta["n"]] = es[-1]
         rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"])]
                     + [pct(e) for e in es]
-                    + [pct(zigzag(r, TIMES[-1])),
-                       "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
+                    + [pct(zigzag(r, TIMES[-1])), run_status(s), wall_time(s)])
     ns = [r.meta["n"] for r in main]
-    order_rows = [[f"{a} / {b}", fmt(observed_order(err[a], err[b], b / a))] for a, b in zip(ns, ns[1:])]
+    orders = order_rows(err, zip(ns, ns[1:]), lambda a, b: b / a)
     op_rows = []
     for r in sorted([r for r in rs if "op" in r.meta and (r.meta["variant"] == "W-full"
                                                          or r.meta["variant"].startswith("op "))],
@@ -108,16 +106,11 @@ def analyse(rs, figdir):
             continue
         s = r.summary()
         op_rows.append([f"`{r.meta['op']}`", fmt(r.meta["n"]), pct(l2(r, TIMES[-1])[0]),
-                        pct(zigzag(r, TIMES[-1])),
-                        "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                        fmt(s["wall_seconds"], 3), fmt(s["particle_steps_per_second"], 3)])
-    var_rows = []
-    for r in rs:
-        if r.meta["n"] == ns[0] and not r.meta["variant"].startswith("op "):
-            s = r.summary()
-            var_rows.append([r.meta["variant"], fmt(r.meta["n"]), pct(l2(r, TIMES[-1])[0]),
-                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                             fmt(s["wall_seconds"], 3)])
+                        pct(zigzag(r, TIMES[-1])), run_status(s), wall_time(s),
+                        fmt(s["particle_steps_per_second"], 3)])
+    var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]
+                             and not r.meta["variant"].startswith("op ")], "n",
+                            lambda r: [pct(l2(r, TIMES[-1])[0])])
     p = plt()
     fig, ax = p.subplots(figsize=(7, 4.5))
     yy = np.linspace(0, D, 200)
@@ -131,19 +124,15 @@ def analyse(rs, figdir):
     ax.set_title(f"d/dx = {fin.meta['n']} (dots: particles)", fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    figname = "poiseuille" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "poiseuille")
     targets, checks = [], []
     e = err[ns[-1]]
     if OPT.quick:
-        checks.append(dict(what="steady L2 error", value=e, limit=QUICK_LIMIT, ok=e < QUICK_LIMIT))
+        checks.append(check("steady L2 error", e, QUICK_LIMIT))
     else:
-        targets.append(dict(what=f"L2 error of the steady profile (t = 1 s), d/dx = {ns[-1]}",
-                            value=pct(e), target="< 1 %", met=e < TARGET,
-                            note="" if e < TARGET else f"missed by {pct(e - TARGET)} (absolute)"))
-        checks.append(dict(what="steady L2 error", value=e, limit=TARGET, ok=e < TARGET))
+        targets.append(target_below(f"L2 error of the steady profile (t = 1 s), d/dx = {ns[-1]}",
+                                    e, TARGET, "< 1 %"))
+        checks.append(check("steady L2 error", e, TARGET))
     setup = (f"Channel d = {D * 1e3:g} mm between no-slip walls (`walls.condition = \"no_slip\"`, "
              f"three layers), periodic in x over 0.5 d, water rho0 = 1000 kg/m3, nu = {NU:g} m2/s, "
              f"at rest at t = 0 and driven by the body force F = {F:g} m/s2 along x "
@@ -160,7 +149,7 @@ def analyse(rs, figdir):
                              + [f"t = {t:g} s" for t in TIMES] + ["odd-even amplitude (steady)", "run",
                                                                   "wall time [s]"], rows=rows),
                         dict(title="Observed order (steady profile)", columns=["d/dx", "order"],
-                             rows=order_rows),
+                             rows=orders),
                         dict(title="Viscous operators (`physics.viscous_operator`; the case file "
                                    "uses the first)",
                              columns=["operator", "d/dx", "steady L2 error", "odd-even amplitude",

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, plt
+from .common import OPT, Run, check, fmt, observed_order, plt, run_status, save_figure, wall_time
 
 TITLE = "Rayleigh-Taylor instability (density ratio 1.8, Re = 420)"
 IMPLEMENTED = True
@@ -69,9 +69,8 @@ def analyse(rs, figdir):
                      fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
                     + [f"{at(t)[1]:.3f} / {at(t)[2]:.3f}" if t <= r.reached() + 1e-9 else "—"
                        for t in (1, 3, 5, 10, 15)]
-                    + [f"{mean_height(r):.3f}", fmt(s["wall_corrections"]),
-                       "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                       fmt(s["wall_seconds"], 3)])
+                    + [f"{mean_height(r):.3f}", fmt(s["wall_corrections"]), run_status(s),
+                       wall_time(s)])
     ns = [r.meta["n"] for r in main]
     conv = []
     if len(ns) >= 3:
@@ -90,10 +89,7 @@ def analyse(rs, figdir):
     ax.set_ylabel("y")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    figname = "rayleightaylor" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "rayleightaylor")
     checks, targets = [], []
     if not OPT.quick and main:
         worst = min(main, key=mean_height)
@@ -102,12 +98,12 @@ def analyse(rs, figdir):
                                  "at the end, 1 when filled) at every resolution run",
                             value=f"{h:.3f} (dx = 1/{worst.meta['n']})", target="> 0.95",
                             met=h > 0.95, note="" if h > 0.95 else "the fluid piles up at the floor"))
-        checks.append(dict(what="mean fluid height at the end", value=h, limit=0.95, ok=h > 0.95))
+        checks.append(check("mean fluid height at the end", h, 0.95, ok=h > 0.95))
     if OPT.quick:
         a = tp[ns[0]]
         drop = (1 - A0) - a[-1, 2]
-        checks.append(dict(what=f"spike descent below its start by t = {QUICK_T:g}", value=drop,
-                           limit=QUICK_DROP, ok=drop > QUICK_DROP and main[0].ok()))
+        checks.append(check(f"spike descent below its start by t = {QUICK_T:g}", drop, QUICK_DROP,
+                            ok=drop > QUICK_DROP and main[0].ok()))
     setup = ("Closed box [0, 1] x [0, 2] with no-slip walls, heavy fluid rho = 1.8 above "
              f"y = 1 - {A0:g} sin(2 pi x), light fluid rho = 1 below, g = 1 downwards, "
              f"nu = {NU:.4g} in both (Re = 420 with Vmax = sqrt(0.5 Ly g)), c0 = 10, background "

@@ -29,6 +29,11 @@ def _table(t):
     return out + [""]
 
 
+def _met(t):
+    """The 'met' cell of a target: yes, or no with the target's note."""
+    return "yes" if t["met"] else "no" + (": " + t["note"] if t["note"] else "")
+
+
 def _previous(path, cases):
     """The summary rows and sections of the report already at path, by case, for the cases
     without a result.json in OUT: an OUT that holds only some cases (another worktree, a cleaned
@@ -115,7 +120,7 @@ def write(path, figdir, cases):
                          f"{ch['value']:.4g} | {'yes' if ch['ok'] else 'no'} |")
         for t in r["targets"]:
             L.append(f"| {m.TITLE} | {r['ran']} | {t['what']}: {t['target']} | {t['value']} | "
-                     f"{'yes' if t['met'] else 'no' + (': ' + t['note'] if t['note'] else '')} |")
+                     f"{_met(t)} |")
     L.append("")
     for c in cases:
         m = importlib.import_module("validation." + c)
@@ -142,8 +147,7 @@ def write(path, figdir, cases):
         if r["targets"]:
             L += ["*Targets*", "", "| target | value | met |", "|---|---|---|"]
             for t in r["targets"]:
-                L.append(f"| {t['what']}: {t['target']} | {t['value']} | "
-                         f"{'yes' if t['met'] else 'no' + (': ' + t['note'] if t['note'] else '')} |")
+                L.append(f"| {t['what']}: {t['target']} | {t['value']} | {_met(t)} |")
             L.append("")
         for n in r["notes"]:
             L += [n, ""]

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from .common import OPT, Run, fmt, observed_order, pct, plt, variant_sets, variants
+from .common import (OPT, Run, check, fmt, order_rows, pct, plt, run_status, save_figure,
+                     variant_runs, wall_time)
 
 TITLE = "Taylor-Green vortex (Re = 100, periodic, perturbed lattice)"
 IMPLEMENTED = True
@@ -41,9 +42,7 @@ def runs():
         sets = [f"particles.spacing={1.0 / n:.10g}", f"time.end={T:g}"]
         out.append(Run("taylorgreen", f"n{n}", CASE, sets, n=n, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:
-            for lab, w, d in variants()[1:]:
-                out.append(Run("taylorgreen", f"n{n}-{lab}", CASE, sets + variant_sets(w, d), n=n,
-                               T_end=T, variant=lab))
+            out += variant_runs("taylorgreen", f"n{n}", CASE, sets, n=n, T_end=T)
             for j, (lab, more) in enumerate(VARIANTS):
                 out.append(Run("taylorgreen", f"n{n}-v{j}", CASE, sets + more, n=n, T_end=T,
                                variant=lab))
@@ -103,12 +102,11 @@ def analyse(rs, figdir):
         dv, nn = disorder(r)
         rows.append([f"{r.meta['n']} x {r.meta['n']}", fmt(s["fluid_particles"]), f"{tf:g}", pct(e),
                      fmt(b, 4), fmt(B, 4), pct(err[r.meta["n"]][1]), pct(dv), fmt(nn, 3),
-                     "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}", fmt(s["wall_seconds"], 3)])
+                     run_status(s), wall_time(s)])
     ns = [r.meta["n"] for r in main]
     ok = {r.meta["n"]: r.ok() for r in main}  # a run that stopped has no error at t = 0.5 s
-    order_rows = [[f"{a} / {b}", fmt(observed_order(err[a][0], err[b][0], b / a)),
-                   fmt(observed_order(err[a][1], err[b][1], b / a))]
-                  for a, b in zip(ns, ns[1:]) if ok[a] and ok[b]]
+    orders = order_rows(err, [(a, b) for a, b in zip(ns, ns[1:]) if ok[a] and ok[b]],
+                        lambda a, b: b / a)
     var_rows = []
     for r in rs:
         if r.meta["n"] == ns[0] or r.meta["variant"].endswith("background 0"):
@@ -118,8 +116,7 @@ def analyse(rs, figdir):
             dv, nn = disorder(r)
             var_rows.append([r.meta["variant"], f"{r.meta['n']} x {r.meta['n']}", pct(l1(r)[0]),
                              pct(abs(decay(r) - B) / abs(B)), fmt(ke, 3), pct(dv), fmt(nn, 3),
-                             "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}",
-                             fmt(s["wall_seconds"], 3)])
+                             run_status(s), wall_time(s)])
     p = plt()
     fig, (a1, a2) = p.subplots(1, 2, figsize=(10, 4))
     tt = np.linspace(0, max(r.meta["T_end"] for r in main), 100)
@@ -140,14 +137,11 @@ def analyse(rs, figdir):
     fig.colorbar(sc, ax=a2, label="|u| - |u_exact| [m/s]")
     a2.set_aspect("equal")
     a2.set_title(f"t = {tf:g} s, {fin.meta['n']} x {fin.meta['n']}", fontsize=9)
-    fig.tight_layout()
-    figname = "taylorgreen" + ("_quick" if OPT.quick else "") + ".png"
-    fig.savefig(f"{figdir}/{figname}", dpi=110)
-    p.close(fig)
+    figname = save_figure(fig, figdir, "taylorgreen")
     targets, checks = [], []
     if OPT.quick:
         e = err[ns[0]][0]
-        checks.append(dict(what="L1 velocity error", value=e, limit=QUICK_LIMIT, ok=e < QUICK_LIMIT))
+        checks.append(check("L1 velocity error", e, QUICK_LIMIT))
     elif 100 in err:
         r100 = next(r for r in main if r.meta["n"] == 100)
         e = err[100][0] if r100.ok() else float("inf")
@@ -156,7 +150,7 @@ def analyse(rs, figdir):
                             target="< 0.5 %", met=e < TARGET,
                             note="" if e < TARGET else (f"missed by {pct(e - TARGET)} (absolute)"
                                                         if r100.ok() else "no result at t = 0.5 s")))
-        checks.append(dict(what="L1 velocity error at 100 x 100", value=e, limit=TARGET, ok=e < TARGET))
+        checks.append(check("L1 velocity error at 100 x 100", e, TARGET))
     setup = ("Periodic unit square, U = 1 m/s, rho0 = 1, mu = 0.01 Pa s (Re = 100), c0 = 10 m/s, "
              "gamma = 7, background pressure 1 Pa, lattice jittered by up to 0.1 dx "
              "(`particles.jitter`), exact velocity and pressure at the particles from the region's "
@@ -222,7 +216,7 @@ def analyse(rs, figdir):
                                       "volume drift (max)", "closest pair / dx (last frame)", "run",
                                       "wall time [s]"], rows=rows),
                         dict(title="Observed order", columns=["lattice", "L1 error", "decay rate error"],
-                             rows=order_rows),
+                             rows=orders),
                         dict(title=f"Variants at {ns[0]} x {ns[0]} (MLS variants, viscous operator, "
                                    "artificial viscosity, shifting; each changes the case file in "
                                    "the one named setting)",

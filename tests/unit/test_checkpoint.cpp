@@ -1,11 +1,9 @@
 // Checkpoints: the file keeps every value exactly, and a Simulation restored from it continues
 // with the same bits as one that never stopped (the whole-program version with output files is
 // tests/cases/check_restart.py).
-#include "mlsph/case/case_reader.hpp"
-#include "mlsph/geometry/scene.hpp"
 #include "mlsph/io/checkpoint.hpp"
 #include "mlsph/kernels/wendland_c2.hpp"
-#include "mlsph/solver/simulation.hpp"
+#include "support/case_fixtures.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -21,32 +19,20 @@ namespace {
 
 using Sim2 = Simulation<2, WendlandC2<2>>;
 
-constexpr const char* tank_case = R"(
-[case]
-name = "tank"
-dimension = 2
-[particles]
-spacing = 0.05
-[[fluid]]
-name = "water"
-density = 1000.0
-sound_speed = 20.0
-  [[fluid.region]]
-  box = { min = [0.0, 0.0], max = [0.4, 0.6] }
-[walls]
-tank = { min = [0.0, 0.0], max = [1.0, 1.0] }
-[time]
-end = 1.0
-)";
+// A 0.4 m x 0.6 m water column in a 1 m x 1 m tank.
+const test::BoxCase tank{.name = "tank",
+                         .spacing = 0.05,
+                         .density = 1000.0,
+                         .sound_speed = 20.0,
+                         .region = {{0.0, 0.0}, {0.4, 0.6}},
+                         .tank = test::Box2{{0.0, 0.0}, {1.0, 1.0}}};
+const std::string tank_case = tank.toml();
 
 Sim2 make_sim() {
     const CaseSpec spec = parse_case(tank_case, "tank.toml");
-    SolverSettings s;
-    s.dx = spec.spacing;
-    s.h = spec.h_over_dx * spec.spacing;
+    SolverSettings s = test::spacing_settings(spec);
     s.reorder_interval = 2; // sorts often, so the sort schedule matters
-    return Sim2(build_scene<2>(spec),
-                {FluidMaterial{"water", TaitEos(1000.0, 1000.0 * 400.0 / 7.0, 7.0), 0.0}}, s);
+    return test::make_simulation<Sim2>(spec, s);
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -120,7 +106,7 @@ TEST(Checkpoint, FileKeepsEveryValueExactly) {
     s.particles.velocity[7][1] = std::numeric_limits<double>::denorm_min();
     s.min_dt_seen = std::numeric_limits<double>::infinity();
     CheckpointCase h;
-    h.case_text = std::string(tank_case) + "# naïve ünïcode\n";
+    h.case_text = tank_case + "# naïve ünïcode\n";
     h.case_source = "cases/tank.toml";
     h.overrides = {"time.end=2", "case.description=a = b, c"};
     h.reason = "signal";

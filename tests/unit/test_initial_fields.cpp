@@ -9,10 +9,8 @@
 //    free-slip wall leaves it exactly uniform;
 //  - segment probes (a pressure sensor's face) are read, with names unique over all probes.
 #include "mlsph/case/case_error.hpp"
-#include "mlsph/case/case_reader.hpp"
-#include "mlsph/geometry/scene.hpp"
 #include "mlsph/kernels/wendland_c2.hpp"
-#include "mlsph/solver/simulation.hpp"
+#include "support/case_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,49 +46,31 @@ hydrostatic = false
 end = 1
 )toml";
 
+// A 1 m x 1 m periodic box of a viscous fluid with u = sin(2 pi x), on a lattice jittered by
+// `jitter` dx.
 std::string periodic_case(double jitter) {
-    return R"toml(
-[case]
-name = "tg"
-dimension = 2
-[particles]
-spacing = 0.05
-jitter = )toml" +
-           std::to_string(jitter) + R"toml(
-[physics]
-gravity = [0, 0]
-[[fluid]]
-name = "f"
-density = 1.0
-viscosity = 0.01
-sound_speed = 10.0
-hydrostatic = false
-  [[fluid.region]]
-  box = { min = [0, 0], max = [1, 1] }
-  velocity = ["sin(2*_pi*x)", "0"]
-[domain]
-min = [0, 0]
-max = [1, 1]
-periodic = [true, true]
-[time]
-end = 1
-)toml";
+    return test::BoxCase{.name = "tg",
+                         .spacing = 0.05,
+                         .jitter = jitter,
+                         .zero_gravity = true,
+                         .fluid = "f",
+                         .density = 1.0,
+                         .viscosity = 0.01,
+                         .sound_speed = 10.0,
+                         .hydrostatic = false,
+                         .region_keys = "  velocity = [\"sin(2*_pi*x)\", \"0\"]\n",
+                         .domain = test::Box2{{0.0, 0.0}, {1.0, 1.0}}}
+        .toml();
 }
 
 using Sim2 = Simulation<2, WendlandC2<2>>;
 
 Sim2 make_sim(const CaseSpec& spec) {
-    auto scene = build_scene<2>(spec);
-    SolverSettings s;
-    s.dx = spec.spacing;
-    s.h = spec.h_over_dx * spec.spacing;
+    SolverSettings s = test::spacing_settings(spec);
     s.gravity = Vec<3>(spec.gravity[0], spec.gravity[1], 0.0);
     s.wall_condition = spec.walls.condition;
     s.hydrostatic_init = false;
-    std::vector<FluidMaterial> m;
-    for (const auto& f : spec.fluids)
-        m.push_back({f.name, TaitEos(f.density, f.eos.bulk_modulus, f.eos.gamma), f.viscosity});
-    return Sim2(std::move(scene), std::move(m), s);
+    return test::make_simulation<Sim2>(spec, s);
 }
 
 } // namespace
@@ -191,38 +171,27 @@ TEST(PeriodicDomain, MlsDivergenceIsAsAccurateAtTheSeamAsInside) {
 }
 
 TEST(NoSlipWalls, DragTheFirstLayerWhereFreeSlipLeavesAUniformStream) {
-    std::string text = R"toml(
-[case]
-name = "channel"
-dimension = 2
-[particles]
-spacing = 0.05
-[physics]
-gravity = [0, 0]
-[[fluid]]
-name = "f"
-density = 1000.0
-viscosity = 1.0
-sound_speed = 10.0
-hydrostatic = false
-initial_velocity = [1.0, 0.0]
-  [[fluid.region]]
-  box = { min = [0, 0], max = [1, 0.5] }
-[walls]
-tank = { min = [0, 0], max = [1, 0.5] }
-sides = ["bottom"]
-condition = "CONDITION"
-[domain]
-min = [0, -1]
-max = [1, 1]
-periodic = [true, false]
-[time]
-end = 1
-)toml";
+    // A stream along the bottom wall of a channel, periodic along it.
+    auto channel_case = [](const std::string& condition) {
+        return test::BoxCase{.name = "channel",
+                             .spacing = 0.05,
+                             .zero_gravity = true,
+                             .fluid = "f",
+                             .density = 1000.0,
+                             .viscosity = 1.0,
+                             .sound_speed = 10.0,
+                             .hydrostatic = false,
+                             .fluid_keys = "initial_velocity = [1.0, 0.0]\n",
+                             .region = {{0.0, 0.0}, {1.0, 0.5}},
+                             .tank = test::Box2{{0.0, 0.0}, {1.0, 0.5}},
+                             .walls_keys =
+                                 "sides = [\"bottom\"]\ncondition = \"" + condition + "\"\n",
+                             .domain = test::Box2{{0.0, -1.0}, {1.0, 1.0}},
+                             .periodic = {true, false}}
+            .toml();
+    };
     auto first_layer_speed = [&](const std::string& condition) {
-        std::string t = text;
-        t.replace(t.find("CONDITION"), 9, condition);
-        Sim2 sim = make_sim(parse_case(t, "channel.toml"));
+        Sim2 sim = make_sim(parse_case(channel_case(condition), "channel.toml"));
         sim.evaluate_rates();
         const auto& ps = sim.particles();
         double lo = 1e9, hi = -1e9;

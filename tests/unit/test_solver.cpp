@@ -8,10 +8,8 @@
 //  - the pairwise viscous operators (Morris, Fox & Zhu 1997, eq. (8), plain and normalised):
 //    pair forces that cancel (linear momentum to round-off), the order of the discrete
 //    Laplacian on a periodic lattice, and the odd-even mode that the nested MLS gradients miss.
-#include "mlsph/case/case_reader.hpp"
-#include "mlsph/geometry/scene.hpp"
 #include "mlsph/kernels/wendland_c2.hpp"
-#include "mlsph/solver/simulation.hpp"
+#include "support/case_fixtures.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -209,31 +207,15 @@ TEST(Solver, AngularMomentumDriftIsASpatialErrorThatFallsWithTheSpacing) {
 }
 
 TEST(Solver, HydrostaticColumnSettles) {
-    const std::string text = R"(
-[case]
-name = "hydrostatic"
-dimension = 2
-[particles]
-spacing = 0.025
-[[fluid]]
-name = "water"
-density = 1000.0
-sound_speed = 31.3
-  [[fluid.region]]
-  box = { min = [0.0, 0.0], max = [1.0, 0.5] }
-[walls]
-tank = { min = [0.0, 0.0], max = [1.0, 1.0] }
-[time]
-end = 1.0
-)";
-    const CaseSpec spec = parse_case(text, "hydrostatic.toml");
-    auto scene = build_scene<2>(spec);
-    SolverSettings s;
-    s.dx = spec.spacing;
-    s.h = spec.h_over_dx * spec.spacing;
-    const auto& f = spec.fluids[0];
-    Sim2 sim(std::move(scene),
-             {FluidMaterial{f.name, TaitEos(f.density, f.eos.bulk_modulus, f.eos.gamma), 0.0}}, s);
+    // A 1 m x 0.5 m water column in a 1 m x 1 m tank.
+    const CaseSpec spec = test::BoxCase{.name = "hydrostatic",
+                                        .spacing = 0.025,
+                                        .density = 1000.0,
+                                        .sound_speed = 31.3,
+                                        .region = {{0.0, 0.0}, {1.0, 0.5}},
+                                        .tank = test::Box2{{0.0, 0.0}, {1.0, 1.0}}}
+                              .spec();
+    Sim2 sim = test::make_simulation<Sim2>(spec, test::spacing_settings(spec));
     while (sim.time() < spec.time.end_time)
         sim.step(spec.time.end_time - sim.time());
     sim.evaluate_rates();
@@ -300,29 +282,15 @@ namespace {
 // ratio of the computed acceleration a_x to nu d2u/dy2 (-nu k^2 u for the sine), the mean over
 // the particles where |u| > U / 2.
 Real laplacian_ratio(int n, ViscousOperator op, bool odd_even = false) {
-    const std::string text = R"(
-[case]
-name = "lattice"
-dimension = 2
-[particles]
-spacing = )" + std::to_string(1.0 / n) +
-                             R"(
-[[fluid]]
-name = "f"
-density = 1.0
-viscosity = 0.01
-sound_speed = 10.0
-hydrostatic = false
-  [[fluid.region]]
-  box = { min = [0.0, 0.0], max = [1.0, 1.0] }
-[domain]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-periodic = [true, true]
-[time]
-end = 1.0
-)";
-    const CaseSpec spec = parse_case(text, "lattice.toml");
+    const CaseSpec spec = test::BoxCase{.name = "lattice",
+                                        .spacing = 1.0 / n,
+                                        .fluid = "f",
+                                        .density = 1.0,
+                                        .viscosity = 0.01,
+                                        .sound_speed = 10.0,
+                                        .hydrostatic = false,
+                                        .domain = test::Box2{{0.0, 0.0}, {1.0, 1.0}}}
+                              .spec();
     auto scene = build_scene<2>(spec);
     const Real k = 2.0 * std::numbers::pi, dx = spec.spacing;
     for (Index i = 0; i < scene.particles.size(); ++i) {
@@ -432,28 +400,15 @@ TEST(ViscousOperator, OddEvenModeOfTheLayersIsSeenOnlyByThePairwiseOperators) {
 // opens up towards the lattice spacing, without it the arrangement only translates; the
 // velocities, and so the momentum, are never touched, and a fluid at rest is not shifted.
 TEST(Solver, ShiftingEvensOutAJitteredLatticeAndLeavesTheVelocities) {
-    const std::string text = R"(
-[case]
-name = "shift"
-dimension = 2
-[particles]
-spacing = 0.05
-jitter = 0.3
-[[fluid]]
-name = "f"
-density = 1.0
-sound_speed = 10.0
-hydrostatic = false
-  [[fluid.region]]
-  box = { min = [0.0, 0.0], max = [1.0, 1.0] }
-[domain]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-periodic = [true, true]
-[time]
-end = 1.0
-)";
-    const CaseSpec spec = parse_case(text, "shift.toml");
+    const CaseSpec spec = test::BoxCase{.name = "shift",
+                                        .spacing = 0.05,
+                                        .jitter = 0.3,
+                                        .fluid = "f",
+                                        .density = 1.0,
+                                        .sound_speed = 10.0,
+                                        .hydrostatic = false,
+                                        .domain = test::Box2{{0.0, 0.0}, {1.0, 1.0}}}
+                              .spec();
     auto closest = [](const Sim2& sim) {
         const auto& ps = sim.particles();
         Real d = std::numeric_limits<Real>::infinity();

@@ -11,11 +11,8 @@
 // thread every `omp parallel` allocates (and frees) its team, about 20 times a step.
 //
 // Interposing malloc does not mix with the sanitizers' own allocator: under them the test skips.
-#include "mlsph/case/case_reader.hpp"
-#include "mlsph/geometry/scene.hpp"
 #include "mlsph/kernels/wendland_c2.hpp"
-#include "mlsph/solver/case_settings.hpp"
-#include "mlsph/solver/simulation.hpp"
+#include "support/case_fixtures.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -135,23 +132,13 @@ using Sim2 = Simulation<2, WendlandC2<2>>;
 
 // The benchmark dam break (bench/cases/dambreak_a1.toml) at a/dx = 16: small enough for a unit
 // test, with walls, free surface, splash and every neighbour-search path of the real run.
-const char* const dambreak_case = R"(
-[case]
-name = "dambreak_alloc"
-dimension = 2
-[particles]
-spacing = 0.0625
-[[fluid]]
-name = "water"
-density = 1000.0
-sound_speed = 62.6
-  [[fluid.region]]
-  box = { min = [0.0, 0.0], max = [1.0, 2.0] }
-[walls]
-tank = { min = [0.0, 0.0], max = [4.0, 3.0] }
-[time]
-end = 1.0
-)";
+const test::BoxCase dambreak{.name = "dambreak_alloc",
+                             .spacing = 0.0625,
+                             .density = 1000.0,
+                             .sound_speed = 62.6,
+                             .region = {{0.0, 0.0}, {1.0, 2.0}},
+                             .tank = test::Box2{{0.0, 0.0}, {4.0, 3.0}}};
+const std::string dambreak_case = dambreak.toml();
 
 // Sorting by cell every 2 builds instead of 50 puts several sorts into a window of a few hundred
 // steps (a sort permutes every particle array, the likeliest place to allocate).

@@ -3,6 +3,7 @@
 add_executable(test_io_hdf5 test_io_hdf5.cpp)
 target_link_libraries(test_io_hdf5 PRIVATE mlsph::mlsph hdf5::hdf5 GTest::gtest_main)
 target_compile_definitions(test_io_hdf5 PRIVATE MLSPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_io_hdf5 PRIVATE ${PROJECT_SOURCE_DIR}/tests) # support/
 gtest_discover_tests(test_io_hdf5 DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(write_sample_output write_sample_output.cpp)

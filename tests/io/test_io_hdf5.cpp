@@ -3,6 +3,7 @@
 // collection and continuing a series (restart).
 #include "mlsph/io/hdf5_writer.hpp"
 #include "mlsph/io/output_frame.hpp"
+#include "support/io_fixtures.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -10,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <sstream>
 #include <string>
 
 using namespace mlsph;
@@ -18,40 +18,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using test::all_fields;
+using test::count;
+using test::slurp;
+
 fs::path fresh_dir(const std::string& name) {
-    const fs::path d = fs::path(MLSPH_BINARY_DIR) / "test-output" / "io_hdf5" / name;
-    fs::remove_all(d);
-    return d;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-std::size_t count(const std::string& s, const std::string& what) {
-    std::size_t n = 0;
-    for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1))
-        ++n;
-    return n;
+    return test::fresh_dir("io_hdf5", name);
 }
 
 template <int Dim>
 ParticleSet<Dim> sample(int n, int frame) {
-    ParticleSet<Dim> ps;
-    for (int i = 0; i < n; ++i) {
-        Vec<Dim> x, v;
-        for (int d = 0; d < Dim; ++d) {
-            x[d] = 0.1 * i + 0.01 * d + 1e-17 * frame + 1.0 / 3.0; // not short decimals
-            v[d] = -0.5 * i + d + frame * 0.1;
-        }
-        ps.add(x, v, 0.001 * (i + 1), 1e-6 * (i + 2), i % 3,
-               i % 4 == 0 ? ParticleKind::Wall : ParticleKind::Fluid);
-        ps.pressure.back() = 101325.0 / 7.0 * (i + frame);
-    }
-    return ps;
+    // Positions that are not short decimals.
+    return test::sample_particles<Dim>(
+        n, frame, [&](int i, int d) { return 0.1 * i + 0.01 * d + 1e-17 * frame + 1.0 / 3.0; },
+        [&](int i, int d) { return -0.5 * i + d + frame * 0.1; });
 }
 
 /// Reads a whole dataset; checks its rank/dims and stored type class.
@@ -123,9 +103,6 @@ void expect_file_matches(const fs::path& path, const OutputFrame& fr) {
     EXPECT_EQ(H5Fget_obj_count(f, H5F_OBJ_ALL), 1); // only the file itself is open
     EXPECT_GE(H5Fclose(f), 0);
 }
-
-const std::vector<std::string> all_fields = {"velocity", "density", "pressure", "mass",
-                                             "volume",   "fluid",   "kind",     "id"};
 
 template <int Dim>
 void roundtrip(const std::string& name, bool walls) {

@@ -5,6 +5,7 @@
 #include "mlsph/io/hdf5_writer.hpp"
 #include "mlsph/io/output_frame.hpp"
 #include "mlsph/io/vtk_writer.hpp"
+#include "support/io_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,45 +23,23 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using test::all_fields;
+using test::count;
+using test::slurp;
+
 fs::path fresh_dir(const std::string& name) {
-    const fs::path d = fs::path(MLSPH_BINARY_DIR) / "test-output" / "io_writers" / name;
-    fs::remove_all(d);
-    return d;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-std::size_t count(const std::string& s, const std::string& what) {
-    std::size_t n = 0;
-    for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1))
-        ++n;
-    return n;
+    return test::fresh_dir("io_writers", name);
 }
 
 template <int Dim>
 ParticleSet<Dim> sample(int n, int frame) {
-    ParticleSet<Dim> ps;
-    for (int i = 0; i < n; ++i) {
-        Vec<Dim> x, v;
-        for (int d = 0; d < Dim; ++d) {
-            x[d] = 0.1 * i + 0.01 * d + 1.0 / 3.0 + frame;
-            v[d] = -0.5 * i + d + frame / 7.0;
-        }
-        ps.add(x, v, 0.001 * (i + 1), 1e-6 * (i + 2), i % 3,
-               i % 4 == 0 ? ParticleKind::Wall : ParticleKind::Fluid);
-        ps.pressure.back() = 101325.0 / 7.0 * (i + frame);
-        ps.id.back() = 1000 + i;
-    }
+    auto ps = test::sample_particles<Dim>(
+        n, frame, [&](int i, int d) { return 0.1 * i + 0.01 * d + 1.0 / 3.0 + frame; },
+        [&](int i, int d) { return -0.5 * i + d + frame / 7.0; });
+    for (int i = 0; i < n; ++i)
+        ps.id[i] = 1000 + i;
     return ps;
 }
-
-const std::vector<std::string> all_fields = {"velocity", "density", "pressure", "mass",
-                                             "volume",   "fluid",   "kind",     "id"};
 
 /// Minimal reader of our .vtp: returns the raw bytes of the appended array called `name`
 /// (inside <Points> the array is "Points"), after checking the UInt64 block header.

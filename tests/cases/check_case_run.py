@@ -10,20 +10,16 @@ total energy never rose above its start by more than 1 % of the initial potentia
 the lowest fluid particle); no value in the time series is NaN. The checks shared with
 tests/stress/check_stress_run.py are in tests/support/run_checks.py.
 """
-import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from run_checks import energy_rise, load_run, series_problems, summary_problems  # noqa: E402
+from run_checks import (argument_parser, energy_rise, load_run, series_problems,  # noqa: E402
+                        summary_problems)
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("outdir")
-    ap.add_argument("basename")
-    ap.add_argument("--fluids", nargs="+", required=True)
-    ap.add_argument("--end", type=float, required=True)
+    ap = argument_parser()
     ap.add_argument("--max-escaped", type=int, default=0)
     a = ap.parse_args()
     s, rows = load_run(a.outdir, a.basename)

@@ -16,20 +16,16 @@ the rise is only printed: the two-fluid row at coarse resolution gains energy
 (docs/robustness.md), which the stress matrix reports. The checks shared with
 tests/cases/check_case_run.py are in tests/support/run_checks.py.
 """
-import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from run_checks import energy_rise, load_run, series_problems, summary_problems  # noqa: E402
+from run_checks import (argument_parser, energy_rise, load_run, series_problems,  # noqa: E402
+                        summary_problems)
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("outdir")
-    ap.add_argument("basename")
-    ap.add_argument("--fluids", nargs="+", required=True)
-    ap.add_argument("--end", type=float, required=True)
+    ap = argument_parser()
     ap.add_argument("--max-volume-drift", type=float, default=0.01)
     ap.add_argument("--max-energy-rise", type=float, default=None)
     a = ap.parse_args()

@@ -4,10 +4,21 @@ tests/stress/check_stress_run.py: its NAME_summary.json and NAME_globals.csv.
 Each check returns a list of problems (strings); an empty list means it passed. The entry points
 decide which checks apply and with which limits, print, and set the exit code.
 """
+import argparse
 import csv
 import json
 import math
 import os
+
+
+def argument_parser():
+    """The arguments every checker takes: OUTDIR BASENAME --fluids A [B ...] --end T."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("outdir")
+    ap.add_argument("basename")
+    ap.add_argument("--fluids", nargs="+", required=True)
+    ap.add_argument("--end", type=float, required=True)
+    return ap
 
 
 def load_run(outdir, basename):

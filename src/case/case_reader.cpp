@@ -1110,7 +1110,8 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
         return;
     const std::string p = "stabilisation";
     check_keys(c, *t, p,
-               {"mode", "bulk_viscosity", "artificial_viscosity", "tension_clip",
+               {"mode", "bulk_viscosity", "artificial_viscosity", "reconstructed_viscosity",
+                "tension_clip",
                 "density_diffusion", "density_diffusion_interfaces", "density_reinit_interval",
                 "shifting"});
     auto& st = s.stabilisation;
@@ -1119,6 +1120,7 @@ void read_stabilisation(Ctx& c, const toml::table& root, CaseSpec& s) {
         {{"stabilised", StabilisationMode::Stabilised}, {"paper", StabilisationMode::Paper}});
     read_number(c, *t, p, "bulk_viscosity", st.bulk_viscosity, non_negative);
     read_number(c, *t, p, "artificial_viscosity", st.artificial_viscosity, non_negative);
+    read_number(c, *t, p, "reconstructed_viscosity", st.reconstructed_viscosity, non_negative);
     read_bool(c, *t, p, "tension_clip", st.tension_clip);
     read_number(c, *t, p, "density_diffusion", st.density_diffusion, non_negative);
     read_bool(c, *t, p, "density_diffusion_interfaces", st.density_diffusion_interfaces);

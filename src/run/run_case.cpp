@@ -46,6 +46,7 @@ SolverSettings solver_settings(const CaseSpec& spec) {
     s.density_diffusion_interfaces = spec.stabilisation.density_diffusion_interfaces;
     s.shifting = paper ? 0.0 : spec.stabilisation.shifting;
     s.artificial_viscosity = paper ? 0.0 : spec.stabilisation.artificial_viscosity;
+    s.reconstructed_viscosity = paper ? 0.0 : spec.stabilisation.reconstructed_viscosity;
     s.clip_tension = paper ? false : spec.stabilisation.tension_clip;
     s.cfl = spec.time.cfl;
     s.viscous_cfl = spec.time.viscous_cfl;

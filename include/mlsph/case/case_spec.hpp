@@ -92,6 +92,10 @@ struct StabilisationSpec {
     /// alpha of Monaghan's (1992) pairwise artificial viscosity; 0 = off. Unlike the MLS bulk
     /// viscosity it sees the pairwise modes that consistent MLS gradients miss.
     double artificial_viscosity = 0.05;
+    /// alpha of the same pairwise viscosity on the velocities reconstructed to the pair's
+    /// midpoint with limited MLS gradients (Frontiere, Raskin & Owen 2017): a linear velocity
+    /// field feels none of it, the odd-even modes the MLS gradient misses all of it; 0 = off.
+    double reconstructed_viscosity = 0.0;
     /// The fluid stress uses max(p, 0) and the density is kept at or above that of zero gauge
     /// pressure: a free-surface liquid cannot take tension.
     bool tension_clip = true;

@@ -69,6 +69,10 @@ struct SolverSettings {
     ViscousOperator viscous_operator = ViscousOperator::Mls; ///< physics.viscous_operator
     Real bulk_viscosity = 0.05;       ///< alpha
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
+    /// alpha of the same pairwise viscosity acting on the velocities reconstructed to the pair's
+    /// midpoint with the limited MLS gradients (Frontiere, Raskin & Owen 2017): it damps what a
+    /// linear field does not explain, chiefly the odd-even modes the MLS gradient does not see.
+    Real reconstructed_viscosity = 0.0;
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
     Real shifting = 0.0;              ///< A of the particle shifting; 0 = off
@@ -178,7 +182,7 @@ public:
             {"particles", ps_.memory_bytes()},
             {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
                                         cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
-                                        cap(stress_) + cap(reorder_done_)},
+                                        cap(stress_) + cap(grad_v_) + cap(reorder_done_)},
             {"integrator copies", cap(x0_) + cap(v0_) + cap(acc0_) + cap(xdot0_) + cap(rho0_) +
                                       cap(drho0_)},
             {"neighbour search", search_.memory_bytes()},
@@ -454,6 +458,8 @@ private:
         drho_.assign(static_cast<std::size_t>(n), 0.0);
         div_.assign(static_cast<std::size_t>(n), 0.0);
         stress_.assign(static_cast<std::size_t>(n), MatD::Zero());
+        if (s_.reconstructed_viscosity > 0.0)
+            grad_v_.assign(static_cast<std::size_t>(n), MatD::Zero());
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
         mu_.assign(static_cast<std::size_t>(n), 0.0);
         active_list_.reserve(static_cast<std::size_t>(n));
@@ -583,6 +589,8 @@ private:
         const bool mls_viscous = Viscous && s_.viscous_operator == ViscousOperator::Mls;
         const bool morris = Viscous && s_.viscous_operator != ViscousOperator::Mls;
         const bool normalise = Viscous && s_.viscous_operator == ViscousOperator::MorrisNormalised;
+        const bool reconstruct = !grad_v_.empty();
+        const bool need_L = mls_viscous || reconstruct;
         const Real eta2 = 0.01 * h * h;
         // Pass 1: velocity divergence (and gradient), then the stress of every active particle.
         const Index na = static_cast<Index>(active_list_.size());
@@ -598,9 +606,9 @@ private:
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
                 div += dv.dot(grad_N(p));
+                if (need_L)
+                    L.noalias() += dv * grad_N(p).transpose();
                 if constexpr (Viscous) {
-                    if (mls_viscous)
-                        L.noalias() += dv * grad_N(p).transpose();
                     if (normalise && j != i) {
                         const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
                                             .squaredNorm();
@@ -609,6 +617,8 @@ private:
                 }
             }
             div_[i] = div;
+            if (reconstruct)
+                grad_v_[i] = L;
             if (normalise) // at most a factor 2: the half-space value of a flat free surface
                 moment_[i] = std::max(moment / Dim, 0.5);
             Real pq = ps_.pressure[i];
@@ -627,7 +637,8 @@ private:
         }
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
         const Real delta = s_.density_diffusion;
-        const Real alpha_av = s_.artificial_viscosity;
+        const Real alpha_av = s_.artificial_viscosity, alpha_rec = s_.reconstructed_viscosity;
+        const bool viscosity = alpha_av > 0.0 || alpha_rec > 0.0;
         const bool shift = s_.shifting > 0.0;
         const Real w_dx = shift ? kernel_.value(s_.dx) : 1.0;
         // (Wall rows keep the zero rates mark_active() gave them.)
@@ -649,7 +660,7 @@ private:
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
                 xd += Real(mls_.N[p]) * vel_kin_[j];
-                if (j == i || (alpha_av <= 0.0 && delta <= 0.0 && !morris && !shift))
+                if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient of the MLS
                 // pass.
@@ -660,17 +671,30 @@ private:
                 const VecD gw = dwr * r; // grad_i W_ij
                 const Real inv_r2 = 1.0 / (r2 + eta2); // shared by both terms: one division
                 const bool wall = ps_.kind[j] != ParticleKind::Fluid;
-                if (alpha_av > 0.0) {
+                if (viscosity) {
                     // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
                     // a pairwise, antisymmetric, central force, so linear and angular momentum
                     // are kept; acting on receding pairs too, it also damps the shear between
-                    // particle layers that consistent MLS gradients do not see.
-                    const Real vr = (vel_kin_[i] - vel_kin_[j]).dot(r);
+                    // particle layers that consistent MLS gradients do not see. The reconstructed
+                    // part acts on the jump left after the linear reconstruction (Frontiere et
+                    // al. 2017); on an order-0 fallback row (spray) the gradient is not
+                    // consistent and it acts on the whole nodal jump.
+                    // a vr is alpha_av vr + alpha_rec vr_rec (written so that the run without the
+                    // reconstruction keeps its bits)
+                    Real vr = (vel_kin_[i] - vel_kin_[j]).dot(r), a = alpha_av;
+                    if (reconstruct) {
+                        Real vr_rec = vr;
+                        if (!mls_.fallback[static_cast<std::size_t>(i)] &&
+                            !mls_.fallback[static_cast<std::size_t>(j)])
+                            vr_rec -= reconstructed_jump(r, grad_v_[i], grad_v_[j]);
+                        vr = alpha_av * vr + alpha_rec * vr_rec;
+                        a = 1.0;
+                    }
                     const Real rho_j = wall ? rho_i : ps_.density[j];
                     const Real c_j =
                         wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
                     const Real mu_ij = h * vr * inv_r2;
-                    const Real pi_ij = -alpha_av * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
+                    const Real pi_ij = -a * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
                                        (0.5 * (rho_i + rho_j));
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
                     f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
@@ -724,6 +748,25 @@ private:
             if (shift) // a truncated support (free surface): no shift, it would push outwards
                 grad_c_[i] = csum < 0.9 ? VecD::Zero() : gc;
         }
+    }
+
+    // Frontiere, Raskin & Owen (2017), "CRKSPH - A Conservative Reproducing Kernel Smoothed
+    // Particle Hydrodynamics Scheme", J. Comput. Phys. 332, 160, Sec. 2.4: the velocities of i and
+    // j extrapolated to their midpoint with their own gradients, v_i - phi L_i r / 2 and
+    // v_j + phi L_j r / 2 (r = x_i - x_j), so that the viscosity sees only the part of v_ij . r a
+    // linear field does not explain. Returns phi (L_i + L_j) r . r / 2, the part removed. phi is
+    // van Leer's limiter of the ratio of the two gradients projected on r: 1 where they agree,
+    // 0 where they disagree in sign (a shock or a kink: the full nodal jump acts). Symmetric in
+    // i and j, so the pair force stays antisymmetric and central. (Their close-pair rule, which
+    // restores the nodal jump for pairs closer than the spacing, is not needed here: the nodal
+    // artificial viscosity acts on every pair.)
+    static Real reconstructed_jump(const VecD& r, const MatD& Li, const MatD& Lj) {
+        const Real gi = r.dot(Li * r), gj = r.dot(Lj * r);
+        if (!(gi * gj > 0.0))
+            return 0.0;
+        const Real x = std::abs(gi) < std::abs(gj) ? gi / gj : gj / gi; // in (0, 1]
+        const Real phi = 4.0 * x / ((1.0 + x) * (1.0 + x));
+        return 0.5 * phi * (gi + gj);
     }
 
     // Particle shifting (see the header): grad C of the half-step evaluation, the velocity of the
@@ -869,6 +912,7 @@ private:
     std::vector<Real> moment_; ///< second moment of the kernel gradient (MorrisNormalised)
     std::vector<VecD> grad_c_; ///< gradient of the kernel sum for the shifting
     std::vector<MatD> stress_;
+    std::vector<MatD> grad_v_; ///< MLS velocity gradient, kept for the reconstructed viscosity
     std::vector<VecD> x0_, v0_, acc0_, xdot0_;
     std::vector<Real> rho0_, drho0_;
     std::vector<std::uint8_t> reorder_done_; ///< the cell sort's in-place permutation marks

@@ -212,7 +212,7 @@ TEST(CaseReader, DefaultsApply) {
     EXPECT_DOUBLE_EQ(s.h_over_dx, 1.3);
     EXPECT_EQ(s.mls_weighting, MlsWeighting::Classical);
     EXPECT_EQ(s.mls_derivative, MlsDerivative::Full);
-    EXPECT_DOUBLE_EQ(s.mls_max_condition, 1e6);
+    EXPECT_DOUBLE_EQ(s.mls_max_condition, 1e2);
     EXPECT_EQ(s.jitter, 0.0);
     EXPECT_EQ(s.jitter_seed, 0);
     EXPECT_EQ(s.gravity, (V3{0, -9.81, 0}));

@@ -168,7 +168,7 @@ struct CaseSpec {
     MlsDerivative mls_derivative = MlsDerivative::Full;
     /// MLS fallback to order 0 when the 1-norm condition number of the scaled moment matrix
     /// exceeds this.
-    double mls_max_condition = 1e6;
+    double mls_max_condition = 1e2;
     /// Initial disorder: every fluid particle is moved off its lattice point by a random
     /// displacement of length at most jitter * dx (uniform in the ball), reproducibly from
     /// jitter_seed. jitter < 0.5 keeps particles apart and off the walls.

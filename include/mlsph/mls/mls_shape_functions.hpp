@@ -31,7 +31,7 @@ namespace mlsph {
 struct MlsSettings {
     MlsWeighting weighting = MlsWeighting::Classical;
     MlsDerivative derivative = MlsDerivative::Full;
-    Real max_condition = 1e6; ///< 1-norm condition number of M above which order 0 is used
+    Real max_condition = 1e2; ///< 1-norm condition number of M above which order 0 is used
     /// Fewer nodes than this (with non-zero weight, the point itself included) also fall back
     /// to order 0: a linear fit through a handful of splash particles is determined but its
     /// gradients are wild. 0 = 2 (Dim + 1).

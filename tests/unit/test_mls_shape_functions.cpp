@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -160,6 +161,23 @@ TYPED_TEST(MlsTest, ReproducesLinearFieldsNextToWallLayers) {
         check_identities<D>(s, WendlandC2<D>(1.3 * s.dx), set);
 }
 
+// Rows of more than one block of the MLS pass's buffers (256 pairs; pass 2 refills the blocks
+// after the first): a wide support, from about 80 pairs at a corner to over 600 inside.
+TYPED_TEST(MlsTest, ReproducesLinearFieldsOnRowsLongerThanOneBlock) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 40 : 12, 0.3, 14);
+    const WendlandC2<D> kernel((D == 2 ? 7.0 : 2.6) * s.dx);
+    NeighborSearch<D> search(kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    Index longest = 0;
+    for (Index i = 0; i < t.num_particles(); ++i)
+        longest = std::max(longest, t.row_size(i));
+    ASSERT_GT(longest, 512); // three blocks
+    for (const auto& set : all_settings)
+        check_identities<D>(s, kernel, set);
+}
+
 TYPED_TEST(MlsTest, FullDerivativeMatchesFiniteDifferences) {
     constexpr int D = TypeParam::value;
     const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 13);
@@ -307,6 +325,48 @@ TEST(MlsFallback, LoneParticleTwoParticlesAndCollinearPointsGiveFiniteCountedFal
         }
         EXPECT_EQ(mls.N[t.begin(0)], 1.0); // the lone particle is its own interpolant
         EXPECT_EQ(mls.dN[t.begin(0)].norm(), 0.0);
+    }
+}
+
+// The order-0 fallback on rows of more than one block: 600 collinear nodes (M singular).
+TEST(MlsFallback, CollinearRowsLongerThanOneBlock) {
+    const Real dx = 0.01;
+    const WendlandC2<2> kernel(200.0 * dx);
+    std::vector<Vec2d> x;
+    for (int k = 0; k < 600; ++k)
+        x.push_back(Vec2d(k * dx, 0.5 * k * dx));
+    std::vector<Real> vol(x.size(), dx * dx);
+    NeighborSearch<2> search(kernel.support_radius());
+    NeighborTable t;
+    search.build(x, t);
+    ASSERT_GT(t.row_size(300), 512);
+    for (const auto& set : all_settings) {
+        MlsShapeFunctions<2, double, double> mls;
+        mls.compute(kernel, x, vol, t, set);
+        EXPECT_EQ(mls.fallback_count, static_cast<Index>(x.size())) << describe(set);
+        for (Index i = 0; i < t.num_particles(); ++i) {
+            Real sN = 0.0, wsum = 0.0;
+            Vec2d sdN = Vec2d::Zero();
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                const Index j = t.neighbors[p];
+                const Real w = kernel.value((x[i] - x[j]).norm()) *
+                               (set.weighting == MlsWeighting::VolumeWeighted ? vol[j] : 1.0);
+                wsum += w;
+                ASSERT_TRUE(std::isfinite(mls.N[p]));
+                ASSERT_TRUE(mls.dN[p].allFinite());
+                sN += mls.N[p];
+                sdN += mls.dN[p];
+            }
+            EXPECT_NEAR(sN, 1.0, 1e-12) << "particle " << i;
+            EXPECT_LT(sdN.norm() * kernel.h(), 1e-11) << "particle " << i;
+            // N_j = w_j / S, pair by pair, in every block.
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                const Index j = t.neighbors[p];
+                const Real w = kernel.value((x[i] - x[j]).norm()) *
+                               (set.weighting == MlsWeighting::VolumeWeighted ? vol[j] : 1.0);
+                ASSERT_NEAR(mls.N[p], w / wsum, 1e-14) << "particle " << i << " pair " << p;
+            }
+        }
     }
 }
 

@@ -4,6 +4,11 @@
 // r_vec = x - x_j, and support_radius() = support_factor * h.
 #include "mlsph/core/types.hpp"
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+#include <cmath>
 #include <concepts>
 #include <numbers>
 
@@ -28,6 +33,23 @@ concept SmoothingKernel = requires(const K& k, Real r, const Vec<Dim>& rv) {
 };
 
 namespace detail {
+/// out[k] = sqrt(in[k]) for k < n, n a multiple of 4, both arrays 32-byte aligned. The same
+/// correctly rounded square root as std::sqrt, 4 (AVX) or 2 (SSE2) at a time: GCC does not
+/// vectorise std::sqrt in a loop unless -fno-math-errno is given (errno on a negative
+/// argument), and the MLS pass is bound by one square root per pair.
+inline void sqrt_lanes(const Real* in, Real* out, Index n) {
+#if defined(__AVX__)
+    for (Index k = 0; k < n; k += 4)
+        _mm256_store_pd(out + k, _mm256_sqrt_pd(_mm256_load_pd(in + k)));
+#elif defined(__SSE2__)
+    for (Index k = 0; k < n; k += 2)
+        _mm_store_pd(out + k, _mm_sqrt_pd(_mm_load_pd(in + k)));
+#else
+    for (Index k = 0; k < n; ++k)
+        out[k] = std::sqrt(in[k]);
+#endif
+}
+
 /// grad W = dW/dr r_vec / r; zero at r = 0 (every kernel here has dW/dr(0) = 0).
 template <int Dim, class K>
 inline Vec<Dim> radial_gradient(const K& k, const Vec<Dim>& rv) {

@@ -3,6 +3,7 @@
 // W = sigma (1 - q/2)^4 (2q + 1), q = r/h; sigma = 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D.
 #include "mlsph/kernels/kernel_common.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mlsph {
@@ -26,13 +27,17 @@ public:
     Real value(Real r) const { return sample(r).w; }
     Real derivative(Real r) const { return sample(r).dw_over_r * r; }
     /// (dW/dr)/r = -5 sigma (1 - q/2)^3 / h^2.
+    /// Without a branch, so that the MLS pass vectorises across the pairs of a row: the
+    /// polynomial is evaluated at min(r, support) either way and multiplied by 1 inside the
+    /// support (the same bits as the plain expression) or by 0 from the support radius on
+    /// (exactly +0: both factors are finite there, and + 0.0 turns a -0 into +0).
     KernelSample sample(Real r) const {
-        const Real q = r * inv_h_;
-        if (r >= support_) // r, not q: the same test as the neighbour search
-            return {};
+        const Real inside = r < support_ ? 1.0 : 0.0; // r: the same test as the neighbour search
+        const Real q = std::min(r, support_) * inv_h_;
         const Real t = 1.0 - 0.5 * q;
         const Real t3 = t * t * t;
-        return {sigma_ * t3 * t * (2.0 * q + 1.0), -5.0 * sigma_ * t3 * inv_h_ * inv_h_};
+        return {sigma_ * t3 * t * (2.0 * q + 1.0) * inside,
+                -5.0 * sigma_ * t3 * inv_h_ * inv_h_ * inside + 0.0};
     }
     Vec<Dim> gradient(const Vec<Dim>& rv) const { return detail::radial_gradient<Dim>(*this, rv); }
 

@@ -52,6 +52,15 @@ public:
     using Scalar = Store;
     using VecS = Eigen::Matrix<GradStore, Dim, 1>;
 
+    /// L = 4 doubles as one GCC/Clang vector (lowered to AVX, or to SSE2 pairs).
+    static constexpr int L = 4;
+    using Lanes = Real __attribute__((vector_size(L * sizeof(Real))));
+    static Lanes load_lanes(const Real* p) {
+        Lanes v;
+        __builtin_memcpy(&v, p, sizeof v);
+        return v;
+    }
+
     std::vector<Store> N;               ///< N_j(x_i) for pair p = (i, j)
     std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
     /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
@@ -158,14 +167,15 @@ public:
         // order at the end, so the result does not depend on the thread count). The blocks go
         // from the last to the first, so that the buffers end up holding the first block for
         // pass 2; nodes beyond it are recomputed there.
-        constexpr int L = 4;
         constexpr Index cached = 256; // a multiple of L
+        constexpr int nu = nsym - 1;  // products u_1.. (u_0 = 1)
         alignas(64) Real rs[Dim][cached];
         alignas(64) Real vs[cached];
         alignas(64) Real ws[cached];
         alignas(64) Real gs[Dim][cached];
         alignas(64) Real dws[cached];
-        Real lane[Dim + 1][nsym][L] = {};
+        alignas(64) Real us[nu][cached]; // u_1.. of p = (1, -r / h): p_a p_b, a <= b, row by row
+        Lanes lane[Dim + 1][nsym] = {};
         int nodes = 0;
         // w and grad w of node k computed alone (pass 2 beyond the first block).
         auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw) {
@@ -190,16 +200,30 @@ public:
                     rs[d][k] = 0.0;
                 vs[k] = 0.0;
             }
-            for (Index k = 0; k < mp; ++k) { // (b)
+            // (b) element-wise over the pairs (vectorised): |r| (parked in dws), kernel, weight,
+            // weight gradient and the products u.
+            for (Index k = 0; k < mp; ++k) {
                 Real r2 = 0.0;
                 for (int d = 0; d < Dim; ++d)
                     r2 += rs[d][k] * rs[d][k];
-                const KernelSample ks = kernel.sample(std::sqrt(r2));
+                ws[k] = r2;
+            }
+            detail::sqrt_lanes(ws, dws, mp);
+            for (Index k = 0; k < mp; ++k) {
+                const KernelSample ks = kernel.sample(dws[k]);
                 dws[k] = ks.dw_over_r;
                 ws[k] = ks.w * vs[k];
                 const Real dwv = ks.dw_over_r * vs[k];
-                for (int d = 0; d < Dim; ++d)
+                Real pv[Dim];
+                for (int d = 0; d < Dim; ++d) {
                     gs[d][k] = dwv * rs[d][k];
+                    pv[d] = rs[d][k] * (-inv_h);
+                    us[d][k] = pv[d];
+                }
+                int c = Dim;
+                for (int ra = 0; ra < Dim; ++ra)
+                    for (int cb = ra; cb < Dim; ++cb, ++c)
+                        us[c][k] = pv[ra] * pv[cb];
             }
             if (dwr_out)
                 for (Index k = 0; k < m; ++k)
@@ -208,33 +232,33 @@ public:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
             for (Index k = 0; k < m; ++k)
                 nodes += ws[k] != 0.0 ? 1 : 0;
-            for (Index k0 = 0; k0 < mp; k0 += L) { // (c)
-                for (int l = 0; l < L; ++l) {
-                    const Index k = k0 + l;
-                    // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
-                    Real pv[Dim];
-                    for (int d = 0; d < Dim; ++d)
-                        pv[d] = rs[d][k] * (-inv_h);
-                    Real u[nsym];
-                    u[0] = 1.0;
-                    for (int d = 0; d < Dim; ++d)
-                        u[1 + d] = pv[d];
-                    int c = basis_size;
-                    for (int ra = 0; ra < Dim; ++ra)
-                        for (int cb = ra; cb < Dim; ++cb, ++c)
-                            u[c] = pv[ra] * pv[cb];
-                    for (int e = 0; e < nsym; ++e)
-                        lane[0][e][l] += u[e] * ws[k];
-                    if (full) {
-                        for (int d = 0; d < Dim; ++d)
-                            for (int e = 0; e < nsym; ++e)
-                                lane[1 + d][e][l] += u[e] * gs[d][k];
-                    } else {
-                        for (int d = 0; d < Dim; ++d)
-                            lane[1 + d][0][l] += gs[d][k]; // grad S, for the order-0 fallback
-                    }
+            // (c) the sums, one weight row q at a time (row 0: w, row 1 + d: d w / d x_d), in
+            // L lanes: pair k0 + l adds to lane l of a vector of L doubles (a GCC/Clang vector
+            // type: element-wise IEEE operations, no reassociation). One row's nsym sums stay in
+            // registers; the loop over k0 is not left to the auto-vectoriser, which turned it
+            // into shuffles and scalar in-order sums.
+            const int rows_q = full ? Dim + 1 : 1;
+            for (int q = 0; q < rows_q; ++q) {
+                const Real* wq = q == 0 ? ws : gs[q - 1];
+                Lanes sum[nsym];
+                for (int e = 0; e < nsym; ++e)
+                    sum[e] = lane[q][e];
+                for (Index k0 = 0; k0 < mp; k0 += L) {
+                    const Lanes wv = load_lanes(wq + k0);
+                    sum[0] += wv;
+                    for (int e = 1; e < nsym; ++e)
+                        sum[e] += load_lanes(us[e - 1] + k0) * wv;
                 }
+                for (int e = 0; e < nsym; ++e)
+                    lane[q][e] = sum[e];
             }
+            if (!full)
+                for (int d = 0; d < Dim; ++d) {
+                    Lanes sum = lane[1 + d][0];
+                    for (Index k0 = 0; k0 < mp; k0 += L)
+                        sum += load_lanes(gs[d] + k0); // grad S, for the order-0 fallback
+                    lane[1 + d][0] = sum;
+                }
         }
         Real acc[Dim + 1][nsym];
         for (int q = 0; q < Dim + 1; ++q)

@@ -153,40 +153,32 @@ public:
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
 
-        // Pass 1: weights, their gradients and the moments. w and grad w are parked in the
-        // outputs and turned into shape functions in pass 2. M and dM/dx_d are symmetric: only
-        // the nsym distinct products u = p_a p_b (a <= b) are accumulated, as one outer product
-        // [w, grad w^T] u^T per pair (row 0: M, row 1 + d: dM/dx_d), each row contiguous so
-        // that the updates are whole-vector operations kept in registers.
-        // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
-        // outer-product expression here cost about four times as many instructions).
-        // Structure of arrays across the pairs of the row, in blocks of `cached` pairs: (a) the
-        // displacements and volumes are gathered, (b) kernel, weight and weight gradient of every
-        // pair (element-wise: vectorised), (c) the moment sums in L lanes, pair k adding to lane
-        // k % L (vectorised without reassociating any one sum; the lanes are added in a fixed
-        // order at the end, so the result does not depend on the thread count). The blocks go
-        // from the last to the first, so that the buffers end up holding the first block for
-        // pass 2; nodes beyond it are recomputed there.
+        // Structure of arrays across the pairs of the row, in blocks of `cached` pairs. fill()
+        // puts one block in the buffers: (a) the displacements and volumes are gathered, (b)
+        // |r|, kernel, weight w, weight gradient grad w and the products u of every pair,
+        // element-wise (vectorised; the square roots through detail::sqrt_lanes). M and dM/dx_d
+        // are symmetric: only the nsym distinct products u = p_a p_b (a <= b) of
+        // p = (1, -r / h) are summed.
+        // Pass 1 (c): the moment sums, in L lanes, pair k adding to lane k % L (vectorised
+        // without reassociating any one sum; the lanes are added in a fixed order at the end,
+        // so the result does not depend on the thread count). The blocks go from the last to
+        // the first, so that the buffers end up holding the first block for pass 2, which
+        // refills only the blocks after it (rows of more than `cached` pairs).
         constexpr Index cached = 256; // a multiple of L
         constexpr int nu = nsym - 1;  // products u_1.. (u_0 = 1)
-        alignas(64) Real rs[Dim][cached];
-        alignas(64) Real vs[cached];
-        alignas(64) Real ws[cached];
-        alignas(64) Real gs[Dim][cached];
-        alignas(64) Real dws[cached];
-        alignas(64) Real us[nu][cached]; // u_1.. of p = (1, -r / h): p_a p_b, a <= b, row by row
-        Lanes lane[Dim + 1][nsym] = {};
+        constexpr Index room = cached + L; // the padding after the last pair of a block
+        alignas(64) Real rs[Dim][room];
+        alignas(64) Real vs[room];
+        alignas(64) Real ws[room];
+        alignas(64) Real gs[Dim][room];
+        alignas(64) Real dws[room];
+        alignas(64) Real us[nu][room]; // u_1.., row by row of M: p_1.., then p_a p_b
+        Lanes lane[Dim + 1][nsym]; // set by the last block, the first one summed
         int nodes = 0;
-        // w and grad w of node k computed alone (pass 2 beyond the first block).
-        auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw) {
-            const Real vj = vol ? v_of(k) : 1.0;
-            const KernelSample ks = kernel.sample(r.norm());
-            w = ks.w * vj;
-            gw = (ks.dw_over_r * vj) * r;
-        };
         const Index nblocks = (count + cached - 1) / cached;
-        for (Index blk = nblocks - 1; blk >= 0; --blk) {
-            const Index b0 = blk * cached;
+        // Fills the buffers with the block starting at pair b0; returns its pair count m. The
+        // pairs m..m+L-1 are padding with zero volume, so zero weight.
+        auto fill = [&](Index b0) __attribute__((always_inline)) {
             const Index m = std::min(cached, count - b0);
             const Index mp = (m + L - 1) / L * L;
             for (Index k = 0; k < m; ++k) { // (a)
@@ -195,20 +187,18 @@ public:
                     rs[d][k] = r[d];
                 vs[k] = vol ? v_of(b0 + k) : 1.0;
             }
-            for (Index k = m; k < mp; ++k) { // padding: zero volume, so zero weight
+            for (int l = 0; l < L; ++l) { // fixed-size stores, not a memset of 0 to 3 pairs
                 for (int d = 0; d < Dim; ++d)
-                    rs[d][k] = 0.0;
-                vs[k] = 0.0;
+                    rs[d][m + l] = 0.0;
+                vs[m + l] = 0.0;
             }
-            // (b) element-wise over the pairs (vectorised): |r| (parked in dws), kernel, weight,
-            // weight gradient and the products u.
-            for (Index k = 0; k < mp; ++k) {
+            for (Index k = 0; k < mp; ++k) { // (b)
                 Real r2 = 0.0;
                 for (int d = 0; d < Dim; ++d)
                     r2 += rs[d][k] * rs[d][k];
                 ws[k] = r2;
             }
-            detail::sqrt_lanes(ws, dws, mp);
+            detail::sqrt_lanes(ws, dws, mp); // |r|, parked in dws
             for (Index k = 0; k < mp; ++k) {
                 const KernelSample ks = kernel.sample(dws[k]);
                 dws[k] = ks.dw_over_r;
@@ -225,6 +215,12 @@ public:
                     for (int cb = ra; cb < Dim; ++cb, ++c)
                         us[c][k] = pv[ra] * pv[cb];
             }
+            return m;
+        };
+        for (Index blk = nblocks - 1; blk >= 0; --blk) {
+            const Index b0 = blk * cached;
+            const Index m = fill(b0);
+            const Index mp = (m + L - 1) / L * L;
             if (dwr_out)
                 for (Index k = 0; k < m; ++k)
                     dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
@@ -232,17 +228,18 @@ public:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
             for (Index k = 0; k < m; ++k)
                 nodes += ws[k] != 0.0 ? 1 : 0;
-            // (c) the sums, one weight row q at a time (row 0: w, row 1 + d: d w / d x_d), in
-            // L lanes: pair k0 + l adds to lane l of a vector of L doubles (a GCC/Clang vector
-            // type: element-wise IEEE operations, no reassociation). One row's nsym sums stay in
-            // registers; the loop over k0 is not left to the auto-vectoriser, which turned it
-            // into shuffles and scalar in-order sums.
+            // (c) one weight row q at a time (row 0: w, giving M; row 1 + d: d w / d x_d,
+            // giving dM/dx_d), in L lanes: pair k0 + l adds to lane l of a vector of L doubles
+            // (a GCC/Clang vector type: element-wise IEEE operations, no reassociation). One
+            // row's nsym sums stay in registers; the loop over k0 is not left to the
+            // auto-vectoriser, which turned it into shuffles and scalar in-order sums.
+            const bool start = blk == nblocks - 1;
             const int rows_q = full ? Dim + 1 : 1;
             for (int q = 0; q < rows_q; ++q) {
                 const Real* wq = q == 0 ? ws : gs[q - 1];
                 Lanes sum[nsym];
                 for (int e = 0; e < nsym; ++e)
-                    sum[e] = lane[q][e];
+                    sum[e] = start ? Lanes{} : lane[q][e];
                 for (Index k0 = 0; k0 < mp; k0 += L) {
                     const Lanes wv = load_lanes(wq + k0);
                     sum[0] += wv;
@@ -254,7 +251,7 @@ public:
             }
             if (!full)
                 for (int d = 0; d < Dim; ++d) {
-                    Lanes sum = lane[1 + d][0];
+                    Lanes sum = start ? Lanes{} : lane[1 + d][0];
                     for (Index k0 = 0; k0 < mp; k0 += L)
                         sum += load_lanes(gs[d] + k0); // grad S, for the order-0 fallback
                     lane[1 + d][0] = sum;
@@ -262,25 +259,12 @@ public:
         }
         Real acc[Dim + 1][nsym];
         for (int q = 0; q < Dim + 1; ++q)
-            for (int e = 0; e < nsym; ++e) {
+            for (int e = 0; e < (full || q == 0 ? nsym : 1); ++e) {
                 Real sum = lane[q][e][0];
                 for (int l = 1; l < L; ++l)
                     sum += lane[q][e][l];
                 acc[q][e] = sum;
             }
-        // Node k's displacement, weight and weight gradient again, for the passes below.
-        auto node = [&](Index k, VecD& r, Real& w, VecD& gw) {
-            if (k < cached) {
-                for (int d = 0; d < Dim; ++d) {
-                    r[d] = rs[d][k];
-                    gw[d] = gs[d][k];
-                }
-                w = ws[k];
-            } else {
-                r = r_of(k);
-                weight(k, r, w, gw);
-            }
-        };
         const Real S = acc[0][0];
         VecD dS;
         for (int d = 0; d < Dim; ++d)
@@ -318,83 +302,67 @@ public:
             }
         }
 
-        if (!ok) {
-            if (!weighted) { // no weight at all: cannot happen with the self pair and V > 0
-                for (Index k = 0; k < count; ++k) {
-                    N_out[k] = 0;
-                    dN_out[k].setZero();
-                }
-                return false;
-            }
-            const Real inv_S = 1.0 / S;
+        if (!ok && !weighted) { // no weight at all: cannot happen with the self pair and V > 0
             for (Index k = 0; k < count; ++k) {
-                VecD r, gw;
-                Real w;
-                node(k, r, w, gw);
-                N_out[k] = static_cast<NT>(w * inv_S);
-                const VecD g = gw * inv_S - (w * inv_S * inv_S) * dS;
-                for (int d = 0; d < Dim; ++d)
-                    dN_out[k][d] = static_cast<typename DNT::Scalar>(g[d]);
+                N_out[k] = 0;
+                dN_out[k].setZero();
             }
             return false;
         }
-
-        // Pass 2 in plain scalars: Eigen temporaries here were built on the stack with narrow
+        // Pass 2, the outputs, block by block from the buffers (the first block is there from
+        // pass 1). Order 1: N_j = w_j a . p_j, grad N_j = w_j g . p_j (+ grad w_j a . p_j for
+        // the full derivative); order 0 (the fallback): N_j = w_j / S,
+        // grad N_j = grad w_j / S - w_j grad S / S^2.
+        // a and g in plain scalars: Eigen temporaries here were built on the stack with narrow
         // stores and read back with wide loads, and the failed store forwarding stalled the
         // loop (measured: a fifth of the MLS time on one instruction).
-        Real a[basis_size];
-        Real G[Dim][basis_size]; // row d: g_d^T
-        for (int c = 0; c < basis_size; ++c)
-            a[c] = Minv(c, 0);
-        for (int d = 0; d < Dim; ++d) {
-            VecB g = Minv.col(d + 1) * inv_h;
-            if (full)
-                g.noalias() -= Minv * (dM[d] * Minv.col(0));
+        Real a[basis_size] = {};
+        Real G[Dim][basis_size] = {}; // row d: g_d^T
+        const Real inv_S = 1.0 / S;
+        if (ok) {
             for (int c = 0; c < basis_size; ++c)
-                G[d][c] = g[c];
-        }
-
-        // The first block straight from the arrays (element-wise: vectorised), the rest through
-        // node().
-        const Index first = std::min(count, cached);
-        for (Index k = 0; k < first; ++k) {
-            const Real w = ws[k];
-            Real pj[Dim];
-            for (int d = 0; d < Dim; ++d)
-                pj[d] = -rs[d][k] * inv_h;
-            Real ap = a[0];
-            for (int d = 0; d < Dim; ++d)
-                ap += a[1 + d] * pj[d];
-            for (int e = 0; e < Dim; ++e) {
-                Real gp = G[e][0];
-                for (int d = 0; d < Dim; ++d)
-                    gp += G[e][1 + d] * pj[d];
-                dN_out[k][e] =
-                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
+                a[c] = Minv(c, 0);
+            for (int d = 0; d < Dim; ++d) {
+                VecB g = Minv.col(d + 1) * inv_h;
+                if (full)
+                    g.noalias() -= Minv * (dM[d] * Minv.col(0));
+                for (int c = 0; c < basis_size; ++c)
+                    G[d][c] = g[c];
             }
-            N_out[k] = static_cast<NT>(w * ap);
         }
-        for (Index k = first; k < count; ++k) {
-            VecD r, gw;
-            Real w;
-            node(k, r, w, gw);
-            Real pj[Dim];
-            for (int d = 0; d < Dim; ++d)
-                pj[d] = -r[d] * inv_h;
-            Real ap = a[0];
-            for (int d = 0; d < Dim; ++d)
-                ap += a[1 + d] * pj[d];
-            for (int e = 0; e < Dim; ++e) {
-                Real gp = G[e][0];
-                for (int d = 0; d < Dim; ++d)
-                    gp += G[e][1 + d] * pj[d];
-                dN_out[k][e] =
-                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gw[e] : w * gp);
+        for (Index blk = 0; blk < nblocks; ++blk) {
+            const Index b0 = blk * cached;
+            const Index m = blk == 0 ? std::min(cached, count) : fill(b0);
+            NT* Nb = N_out + b0;
+            DNT* dNb = dN_out + b0;
+            if (!ok) {
+                for (Index k = 0; k < m; ++k) {
+                    const Real w = ws[k];
+                    Nb[k] = static_cast<NT>(w * inv_S);
+                    for (int d = 0; d < Dim; ++d)
+                        dNb[k][d] = static_cast<typename DNT::Scalar>(
+                            gs[d][k] * inv_S - (w * inv_S * inv_S) * dS[d]);
+                }
+                continue;
             }
-            N_out[k] = static_cast<NT>(w * ap);
+            for (Index k = 0; k < m; ++k) { // element-wise: vectorised
+                const Real w = ws[k];
+                Real ap = a[0];
+                for (int d = 0; d < Dim; ++d)
+                    ap += a[1 + d] * us[d][k]; // us[d] = p_{1+d} = -r_d / h
+                for (int e = 0; e < Dim; ++e) {
+                    Real gp = G[e][0];
+                    for (int d = 0; d < Dim; ++d)
+                        gp += G[e][1 + d] * us[d][k];
+                    dNb[k][e] =
+                        static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
+                }
+                Nb[k] = static_cast<NT>(w * ap);
+            }
         }
-        return true;
+        return ok;
     }
+
 };
 
 } // namespace mlsph

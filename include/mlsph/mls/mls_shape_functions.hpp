@@ -269,22 +269,15 @@ public:
         VecD dS;
         for (int d = 0; d < Dim; ++d)
             dS[d] = acc[1 + d][0];
-        auto expand = [&acc](int col) {
-            MatB m;
-            int c = 0;
-            for (int ra = 0; ra < basis_size; ++ra)
-                for (int cb = ra; cb < basis_size; ++cb) {
-                    m(ra, cb) = acc[col][c];
-                    m(cb, ra) = acc[col][c];
-                    ++c;
-                }
-            return m;
+        // Entry (ra, cb) of M (col 0) or dM/dx_d (col 1 + d) in acc: the symmetric index.
+        auto sym = [](int ra, int cb) {
+            const int lo = ra < cb ? ra : cb, hi = ra < cb ? cb : ra;
+            return lo * basis_size - lo * (lo - 1) / 2 + (hi - lo);
         };
-        const MatB M = expand(0);
-        std::array<MatB, Dim> dM;
-        if (full)
-            for (int d = 0; d < Dim; ++d)
-                dM[d] = expand(1 + d);
+        MatB M;
+        for (int ra = 0; ra < basis_size; ++ra)
+            for (int cb = 0; cb < basis_size; ++cb)
+                M(ra, cb) = acc[0][sym(ra, cb)];
 
         MatB Minv;
         const bool weighted = S > 0.0 && std::isfinite(S);
@@ -294,11 +287,24 @@ public:
             Real det = 0.0;
             bool invertible = false;
             M.computeInverseAndDetWithCheck(Minv, det, invertible, 0.0);
-            ok = invertible && std::isfinite(det) && det != 0.0 && Minv.allFinite();
+            ok = invertible && std::isfinite(det) && det != 0.0;
             if (ok) {
-                const Real cond = M.cwiseAbs().colwise().sum().maxCoeff() *
-                                  Minv.cwiseAbs().colwise().sum().maxCoeff();
-                ok = std::isfinite(cond) && cond <= settings.max_condition;
+                // 1-norm condition number (max column sum of |.|), in plain loops; a NaN or
+                // infinite entry of M^{-1} makes it non-finite.
+                Real norm_M = 0.0, norm_Minv = 0.0;
+                bool finite = true;
+                for (int cb = 0; cb < basis_size; ++cb) {
+                    Real cm = 0.0, ci = 0.0;
+                    for (int ra = 0; ra < basis_size; ++ra) {
+                        cm += std::abs(M(ra, cb));
+                        ci += std::abs(Minv(ra, cb));
+                    }
+                    finite = finite && std::isfinite(ci);
+                    norm_M = std::max(norm_M, cm);
+                    norm_Minv = std::max(norm_Minv, ci);
+                }
+                const Real cond = norm_M * norm_Minv;
+                ok = finite && std::isfinite(cond) && cond <= settings.max_condition;
             }
         }
 
@@ -322,12 +328,19 @@ public:
         if (ok) {
             for (int c = 0; c < basis_size; ++c)
                 a[c] = Minv(c, 0);
+            // g_d = M^{-1} e_{d+1} / h - M^{-1} (dM/dx_d a)
             for (int d = 0; d < Dim; ++d) {
-                VecB g = Minv.col(d + 1) * inv_h;
+                Real t[basis_size] = {};
                 if (full)
-                    g.noalias() -= Minv * (dM[d] * Minv.col(0));
-                for (int c = 0; c < basis_size; ++c)
-                    G[d][c] = g[c];
+                    for (int ra = 0; ra < basis_size; ++ra)
+                        for (int cb = 0; cb < basis_size; ++cb)
+                            t[ra] += acc[1 + d][sym(ra, cb)] * a[cb];
+                for (int ra = 0; ra < basis_size; ++ra) {
+                    Real g = Minv(ra, d + 1) * inv_h;
+                    for (int cb = 0; cb < basis_size; ++cb)
+                        g -= Minv(ra, cb) * t[cb];
+                    G[d][ra] = g;
+                }
             }
         }
         for (Index blk = 0; blk < nblocks; ++blk) {

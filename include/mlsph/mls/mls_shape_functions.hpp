@@ -55,11 +55,9 @@ public:
     /// L = 4 doubles as one GCC/Clang vector (lowered to AVX, or to SSE2 pairs).
     static constexpr int L = 4;
     using Lanes = Real __attribute__((vector_size(L * sizeof(Real))));
-    static Lanes load_lanes(const Real* p) {
-        Lanes v;
-        __builtin_memcpy(&v, p, sizeof v);
-        return v;
-    }
+    /// Through an out-parameter: a vector returned by value draws GCC's -Wpsabi warning (the
+    /// ABI of a 32-byte vector return differs with and without AVX) in builds without AVX.
+    static void load_lanes(Lanes& v, const Real* p) { __builtin_memcpy(&v, p, sizeof v); }
 
     std::vector<Store> N;               ///< N_j(x_i) for pair p = (i, j)
     std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
@@ -241,10 +239,13 @@ public:
                 for (int e = 0; e < nsym; ++e)
                     sum[e] = start ? Lanes{} : lane[q][e];
                 for (Index k0 = 0; k0 < mp; k0 += L) {
-                    const Lanes wv = load_lanes(wq + k0);
+                    Lanes wv, uv;
+                    load_lanes(wv, wq + k0);
                     sum[0] += wv;
-                    for (int e = 1; e < nsym; ++e)
-                        sum[e] += load_lanes(us[e - 1] + k0) * wv;
+                    for (int e = 1; e < nsym; ++e) {
+                        load_lanes(uv, us[e - 1] + k0);
+                        sum[e] += uv * wv;
+                    }
                 }
                 for (int e = 0; e < nsym; ++e)
                     lane[q][e] = sum[e];
@@ -252,8 +253,11 @@ public:
             if (!full)
                 for (int d = 0; d < Dim; ++d) {
                     Lanes sum = start ? Lanes{} : lane[1 + d][0];
-                    for (Index k0 = 0; k0 < mp; k0 += L)
-                        sum += load_lanes(gs[d] + k0); // grad S, for the order-0 fallback
+                    for (Index k0 = 0; k0 < mp; k0 += L) {
+                        Lanes gv;
+                        load_lanes(gv, gs[d] + k0);
+                        sum += gv; // grad S, for the order-0 fallback
+                    }
                     lane[1 + d][0] = sum;
                 }
         }

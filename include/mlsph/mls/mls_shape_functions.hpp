@@ -52,6 +52,13 @@ public:
     using Scalar = Store;
     using VecS = Eigen::Matrix<GradStore, Dim, 1>;
 
+    /// L = 4 doubles as one GCC/Clang vector (lowered to AVX, or to SSE2 pairs).
+    static constexpr int L = 4;
+    using Lanes = Real __attribute__((vector_size(L * sizeof(Real))));
+    /// Through an out-parameter: a vector returned by value draws GCC's -Wpsabi warning (the
+    /// ABI of a 32-byte vector return differs with and without AVX) in builds without AVX.
+    static void load_lanes(Lanes& v, const Real* p) { __builtin_memcpy(&v, p, sizeof v); }
+
     std::vector<Store> N;               ///< N_j(x_i) for pair p = (i, j)
     std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
     /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
@@ -144,39 +151,32 @@ public:
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
 
-        // Pass 1: weights, their gradients and the moments. w and grad w are parked in the
-        // outputs and turned into shape functions in pass 2. M and dM/dx_d are symmetric: only
-        // the nsym distinct products u = p_a p_b (a <= b) are accumulated, as one outer product
-        // [w, grad w^T] u^T per pair (row 0: M, row 1 + d: dM/dx_d), each row contiguous so
-        // that the updates are whole-vector operations kept in registers.
-        // Plain arrays with compile-time bounds: the compiler unrolls these fully (Eigen's
-        // outer-product expression here cost about four times as many instructions).
-        // Structure of arrays across the pairs of the row, in blocks of `cached` pairs: (a) the
-        // displacements and volumes are gathered, (b) kernel, weight and weight gradient of every
-        // pair (element-wise: vectorised), (c) the moment sums in L lanes, pair k adding to lane
-        // k % L (vectorised without reassociating any one sum; the lanes are added in a fixed
-        // order at the end, so the result does not depend on the thread count). The blocks go
-        // from the last to the first, so that the buffers end up holding the first block for
-        // pass 2; nodes beyond it are recomputed there.
-        constexpr int L = 4;
+        // Structure of arrays across the pairs of the row, in blocks of `cached` pairs. fill()
+        // puts one block in the buffers: (a) the displacements and volumes are gathered, (b)
+        // |r|, kernel, weight w, weight gradient grad w and the products u of every pair,
+        // element-wise (vectorised; the square roots through detail::sqrt_lanes). M and dM/dx_d
+        // are symmetric: only the nsym distinct products u = p_a p_b (a <= b) of
+        // p = (1, -r / h) are summed.
+        // Pass 1 (c): the moment sums, in L lanes, pair k adding to lane k % L (vectorised
+        // without reassociating any one sum; the lanes are added in a fixed order at the end,
+        // so the result does not depend on the thread count). The blocks go from the last to
+        // the first, so that the buffers end up holding the first block for pass 2, which
+        // refills only the blocks after it (rows of more than `cached` pairs).
         constexpr Index cached = 256; // a multiple of L
-        alignas(64) Real rs[Dim][cached];
-        alignas(64) Real vs[cached];
-        alignas(64) Real ws[cached];
-        alignas(64) Real gs[Dim][cached];
-        alignas(64) Real dws[cached];
-        Real lane[Dim + 1][nsym][L] = {};
+        constexpr int nu = nsym - 1;  // products u_1.. (u_0 = 1)
+        constexpr Index room = cached + L; // the padding after the last pair of a block
+        alignas(64) Real rs[Dim][room];
+        alignas(64) Real vs[room];
+        alignas(64) Real ws[room];
+        alignas(64) Real gs[Dim][room];
+        alignas(64) Real dws[room];
+        alignas(64) Real us[nu][room]; // u_1.., row by row of M: p_1.., then p_a p_b
+        Lanes lane[Dim + 1][nsym]; // set by the last block, the first one summed
         int nodes = 0;
-        // w and grad w of node k computed alone (pass 2 beyond the first block).
-        auto weight = [&](Index k, const VecD& r, Real& w, VecD& gw) {
-            const Real vj = vol ? v_of(k) : 1.0;
-            const KernelSample ks = kernel.sample(r.norm());
-            w = ks.w * vj;
-            gw = (ks.dw_over_r * vj) * r;
-        };
         const Index nblocks = (count + cached - 1) / cached;
-        for (Index blk = nblocks - 1; blk >= 0; --blk) {
-            const Index b0 = blk * cached;
+        // Fills the buffers with the block starting at pair b0; returns its pair count m. The
+        // pairs m..m+L-1 are padding with zero volume, so zero weight.
+        auto fill = [&](Index b0) __attribute__((always_inline)) {
             const Index m = std::min(cached, count - b0);
             const Index mp = (m + L - 1) / L * L;
             for (Index k = 0; k < m; ++k) { // (a)
@@ -185,22 +185,40 @@ public:
                     rs[d][k] = r[d];
                 vs[k] = vol ? v_of(b0 + k) : 1.0;
             }
-            for (Index k = m; k < mp; ++k) { // padding: zero volume, so zero weight
+            for (int l = 0; l < L; ++l) { // fixed-size stores, not a memset of 0 to 3 pairs
                 for (int d = 0; d < Dim; ++d)
-                    rs[d][k] = 0.0;
-                vs[k] = 0.0;
+                    rs[d][m + l] = 0.0;
+                vs[m + l] = 0.0;
             }
             for (Index k = 0; k < mp; ++k) { // (b)
                 Real r2 = 0.0;
                 for (int d = 0; d < Dim; ++d)
                     r2 += rs[d][k] * rs[d][k];
-                const KernelSample ks = kernel.sample(std::sqrt(r2));
+                ws[k] = r2;
+            }
+            detail::sqrt_lanes(ws, dws, mp); // |r|, parked in dws
+            for (Index k = 0; k < mp; ++k) {
+                const KernelSample ks = kernel.sample(dws[k]);
                 dws[k] = ks.dw_over_r;
                 ws[k] = ks.w * vs[k];
                 const Real dwv = ks.dw_over_r * vs[k];
-                for (int d = 0; d < Dim; ++d)
+                Real pv[Dim];
+                for (int d = 0; d < Dim; ++d) {
                     gs[d][k] = dwv * rs[d][k];
+                    pv[d] = rs[d][k] * (-inv_h);
+                    us[d][k] = pv[d];
+                }
+                int c = Dim;
+                for (int ra = 0; ra < Dim; ++ra)
+                    for (int cb = ra; cb < Dim; ++cb, ++c)
+                        us[c][k] = pv[ra] * pv[cb];
             }
+            return m;
+        };
+        for (Index blk = nblocks - 1; blk >= 0; --blk) {
+            const Index b0 = blk * cached;
+            const Index m = fill(b0);
+            const Index mp = (m + L - 1) / L * L;
             if (dwr_out)
                 for (Index k = 0; k < m; ++k)
                     dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
@@ -208,75 +226,62 @@ public:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
             for (Index k = 0; k < m; ++k)
                 nodes += ws[k] != 0.0 ? 1 : 0;
-            for (Index k0 = 0; k0 < mp; k0 += L) { // (c)
-                for (int l = 0; l < L; ++l) {
-                    const Index k = k0 + l;
-                    // u = the distinct products p_a p_b of p = (1, -r / h), row by row of M.
-                    Real pv[Dim];
-                    for (int d = 0; d < Dim; ++d)
-                        pv[d] = rs[d][k] * (-inv_h);
-                    Real u[nsym];
-                    u[0] = 1.0;
-                    for (int d = 0; d < Dim; ++d)
-                        u[1 + d] = pv[d];
-                    int c = basis_size;
-                    for (int ra = 0; ra < Dim; ++ra)
-                        for (int cb = ra; cb < Dim; ++cb, ++c)
-                            u[c] = pv[ra] * pv[cb];
-                    for (int e = 0; e < nsym; ++e)
-                        lane[0][e][l] += u[e] * ws[k];
-                    if (full) {
-                        for (int d = 0; d < Dim; ++d)
-                            for (int e = 0; e < nsym; ++e)
-                                lane[1 + d][e][l] += u[e] * gs[d][k];
-                    } else {
-                        for (int d = 0; d < Dim; ++d)
-                            lane[1 + d][0][l] += gs[d][k]; // grad S, for the order-0 fallback
+            // (c) one weight row q at a time (row 0: w, giving M; row 1 + d: d w / d x_d,
+            // giving dM/dx_d), in L lanes: pair k0 + l adds to lane l of a vector of L doubles
+            // (a GCC/Clang vector type: element-wise IEEE operations, no reassociation). One
+            // row's nsym sums stay in registers; the loop over k0 is not left to the
+            // auto-vectoriser, which turned it into shuffles and scalar in-order sums.
+            const bool start = blk == nblocks - 1;
+            const int rows_q = full ? Dim + 1 : 1;
+            for (int q = 0; q < rows_q; ++q) {
+                const Real* wq = q == 0 ? ws : gs[q - 1];
+                Lanes sum[nsym];
+                for (int e = 0; e < nsym; ++e)
+                    sum[e] = start ? Lanes{} : lane[q][e];
+                for (Index k0 = 0; k0 < mp; k0 += L) {
+                    Lanes wv, uv;
+                    load_lanes(wv, wq + k0);
+                    sum[0] += wv;
+                    for (int e = 1; e < nsym; ++e) {
+                        load_lanes(uv, us[e - 1] + k0);
+                        sum[e] += uv * wv;
                     }
                 }
+                for (int e = 0; e < nsym; ++e)
+                    lane[q][e] = sum[e];
             }
+            if (!full)
+                for (int d = 0; d < Dim; ++d) {
+                    Lanes sum = start ? Lanes{} : lane[1 + d][0];
+                    for (Index k0 = 0; k0 < mp; k0 += L) {
+                        Lanes gv;
+                        load_lanes(gv, gs[d] + k0);
+                        sum += gv; // grad S, for the order-0 fallback
+                    }
+                    lane[1 + d][0] = sum;
+                }
         }
         Real acc[Dim + 1][nsym];
         for (int q = 0; q < Dim + 1; ++q)
-            for (int e = 0; e < nsym; ++e) {
+            for (int e = 0; e < (full || q == 0 ? nsym : 1); ++e) {
                 Real sum = lane[q][e][0];
                 for (int l = 1; l < L; ++l)
                     sum += lane[q][e][l];
                 acc[q][e] = sum;
             }
-        // Node k's displacement, weight and weight gradient again, for the passes below.
-        auto node = [&](Index k, VecD& r, Real& w, VecD& gw) {
-            if (k < cached) {
-                for (int d = 0; d < Dim; ++d) {
-                    r[d] = rs[d][k];
-                    gw[d] = gs[d][k];
-                }
-                w = ws[k];
-            } else {
-                r = r_of(k);
-                weight(k, r, w, gw);
-            }
-        };
         const Real S = acc[0][0];
         VecD dS;
         for (int d = 0; d < Dim; ++d)
             dS[d] = acc[1 + d][0];
-        auto expand = [&acc](int col) {
-            MatB m;
-            int c = 0;
-            for (int ra = 0; ra < basis_size; ++ra)
-                for (int cb = ra; cb < basis_size; ++cb) {
-                    m(ra, cb) = acc[col][c];
-                    m(cb, ra) = acc[col][c];
-                    ++c;
-                }
-            return m;
+        // Entry (ra, cb) of M (col 0) or dM/dx_d (col 1 + d) in acc: the symmetric index.
+        auto sym = [](int ra, int cb) {
+            const int lo = ra < cb ? ra : cb, hi = ra < cb ? cb : ra;
+            return lo * basis_size - lo * (lo - 1) / 2 + (hi - lo);
         };
-        const MatB M = expand(0);
-        std::array<MatB, Dim> dM;
-        if (full)
-            for (int d = 0; d < Dim; ++d)
-                dM[d] = expand(1 + d);
+        MatB M;
+        for (int ra = 0; ra < basis_size; ++ra)
+            for (int cb = 0; cb < basis_size; ++cb)
+                M(ra, cb) = acc[0][sym(ra, cb)];
 
         MatB Minv;
         const bool weighted = S > 0.0 && std::isfinite(S);
@@ -286,91 +291,95 @@ public:
             Real det = 0.0;
             bool invertible = false;
             M.computeInverseAndDetWithCheck(Minv, det, invertible, 0.0);
-            ok = invertible && std::isfinite(det) && det != 0.0 && Minv.allFinite();
+            ok = invertible && std::isfinite(det) && det != 0.0;
             if (ok) {
-                const Real cond = M.cwiseAbs().colwise().sum().maxCoeff() *
-                                  Minv.cwiseAbs().colwise().sum().maxCoeff();
-                ok = std::isfinite(cond) && cond <= settings.max_condition;
+                // 1-norm condition number (max column sum of |.|), in plain loops; a NaN or
+                // infinite entry of M^{-1} makes it non-finite.
+                Real norm_M = 0.0, norm_Minv = 0.0;
+                bool finite = true;
+                for (int cb = 0; cb < basis_size; ++cb) {
+                    Real cm = 0.0, ci = 0.0;
+                    for (int ra = 0; ra < basis_size; ++ra) {
+                        cm += std::abs(M(ra, cb));
+                        ci += std::abs(Minv(ra, cb));
+                    }
+                    finite = finite && std::isfinite(ci);
+                    norm_M = std::max(norm_M, cm);
+                    norm_Minv = std::max(norm_Minv, ci);
+                }
+                const Real cond = norm_M * norm_Minv;
+                ok = finite && std::isfinite(cond) && cond <= settings.max_condition;
             }
         }
 
-        if (!ok) {
-            if (!weighted) { // no weight at all: cannot happen with the self pair and V > 0
-                for (Index k = 0; k < count; ++k) {
-                    N_out[k] = 0;
-                    dN_out[k].setZero();
-                }
-                return false;
-            }
-            const Real inv_S = 1.0 / S;
+        if (!ok && !weighted) { // no weight at all: cannot happen with the self pair and V > 0
             for (Index k = 0; k < count; ++k) {
-                VecD r, gw;
-                Real w;
-                node(k, r, w, gw);
-                N_out[k] = static_cast<NT>(w * inv_S);
-                const VecD g = gw * inv_S - (w * inv_S * inv_S) * dS;
-                for (int d = 0; d < Dim; ++d)
-                    dN_out[k][d] = static_cast<typename DNT::Scalar>(g[d]);
+                N_out[k] = 0;
+                dN_out[k].setZero();
             }
             return false;
         }
-
-        // Pass 2 in plain scalars: Eigen temporaries here were built on the stack with narrow
+        // Pass 2, the outputs, block by block from the buffers (the first block is there from
+        // pass 1). Order 1: N_j = w_j a . p_j, grad N_j = w_j g . p_j (+ grad w_j a . p_j for
+        // the full derivative); order 0 (the fallback): N_j = w_j / S,
+        // grad N_j = grad w_j / S - w_j grad S / S^2.
+        // a and g in plain scalars: Eigen temporaries here were built on the stack with narrow
         // stores and read back with wide loads, and the failed store forwarding stalled the
         // loop (measured: a fifth of the MLS time on one instruction).
-        Real a[basis_size];
-        Real G[Dim][basis_size]; // row d: g_d^T
-        for (int c = 0; c < basis_size; ++c)
-            a[c] = Minv(c, 0);
-        for (int d = 0; d < Dim; ++d) {
-            VecB g = Minv.col(d + 1) * inv_h;
-            if (full)
-                g.noalias() -= Minv * (dM[d] * Minv.col(0));
+        Real a[basis_size] = {};
+        Real G[Dim][basis_size] = {}; // row d: g_d^T
+        const Real inv_S = 1.0 / S;
+        if (ok) {
             for (int c = 0; c < basis_size; ++c)
-                G[d][c] = g[c];
-        }
-
-        // The first block straight from the arrays (element-wise: vectorised), the rest through
-        // node().
-        const Index first = std::min(count, cached);
-        for (Index k = 0; k < first; ++k) {
-            const Real w = ws[k];
-            Real pj[Dim];
-            for (int d = 0; d < Dim; ++d)
-                pj[d] = -rs[d][k] * inv_h;
-            Real ap = a[0];
-            for (int d = 0; d < Dim; ++d)
-                ap += a[1 + d] * pj[d];
-            for (int e = 0; e < Dim; ++e) {
-                Real gp = G[e][0];
-                for (int d = 0; d < Dim; ++d)
-                    gp += G[e][1 + d] * pj[d];
-                dN_out[k][e] =
-                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
+                a[c] = Minv(c, 0);
+            // g_d = M^{-1} e_{d+1} / h - M^{-1} (dM/dx_d a)
+            for (int d = 0; d < Dim; ++d) {
+                Real t[basis_size] = {};
+                if (full)
+                    for (int ra = 0; ra < basis_size; ++ra)
+                        for (int cb = 0; cb < basis_size; ++cb)
+                            t[ra] += acc[1 + d][sym(ra, cb)] * a[cb];
+                for (int ra = 0; ra < basis_size; ++ra) {
+                    Real g = Minv(ra, d + 1) * inv_h;
+                    for (int cb = 0; cb < basis_size; ++cb)
+                        g -= Minv(ra, cb) * t[cb];
+                    G[d][ra] = g;
+                }
             }
-            N_out[k] = static_cast<NT>(w * ap);
         }
-        for (Index k = first; k < count; ++k) {
-            VecD r, gw;
-            Real w;
-            node(k, r, w, gw);
-            Real pj[Dim];
-            for (int d = 0; d < Dim; ++d)
-                pj[d] = -r[d] * inv_h;
-            Real ap = a[0];
-            for (int d = 0; d < Dim; ++d)
-                ap += a[1 + d] * pj[d];
-            for (int e = 0; e < Dim; ++e) {
-                Real gp = G[e][0];
-                for (int d = 0; d < Dim; ++d)
-                    gp += G[e][1 + d] * pj[d];
-                dN_out[k][e] =
-                    static_cast<typename DNT::Scalar>(full ? w * gp + ap * gw[e] : w * gp);
+        for (Index blk = 0; blk < nblocks; ++blk) {
+            const Index b0 = blk * cached;
+            const Index m = blk == 0 ? std::min(cached, count) : fill(b0);
+            NT* Nb = N_out + b0;
+            DNT* dNb = dN_out + b0;
+            if (!ok) {
+                for (Index k = 0; k < m; ++k) {
+                    const Real w = ws[k];
+                    Nb[k] = static_cast<NT>(w * inv_S);
+                    for (int d = 0; d < Dim; ++d)
+                        dNb[k][d] = static_cast<typename DNT::Scalar>(
+                            gs[d][k] * inv_S - (w * inv_S * inv_S) * dS[d]);
+                }
+                continue;
             }
-            N_out[k] = static_cast<NT>(w * ap);
+            for (Index k = 0; k < m; ++k) { // element-wise: vectorised
+                const Real w = ws[k];
+                Real ap = a[0];
+                for (int d = 0; d < Dim; ++d)
+                    ap += a[1 + d] * us[d][k]; // us[d] = p_{1+d} = -r_d / h
+                for (int e = 0; e < Dim; ++e) {
+                    Real gp = G[e][0];
+                    for (int d = 0; d < Dim; ++d)
+                        gp += G[e][1 + d] * us[d][k];
+                    dNb[k][e] =
+                        static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
+                }
+                Nb[k] = static_cast<NT>(w * ap);
+            }
         }
-        return true;
+        return ok;
     }
+
 };
 
 } // namespace mlsph

@@ -34,6 +34,10 @@ def runs():
         out.append(Run("hydrostatic", f"dx{dx:g}", CASE, sets, dx=dx, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution, cheap first
             out += variant_runs("hydrostatic", f"dx{dx:g}", CASE, sets, dx=dx, T_end=T)
+        if dx == 0.05 and not OPT.quick:  # what the case file's reconstructed viscosity changes
+            out.append(Run("hydrostatic", f"dx{dx:g}-no-reconstructed", CASE,
+                           sets + ["stabilisation.reconstructed_viscosity=0"], dx=dx, T_end=T,
+                           variant="no-reconstructed"))
     return out
 
 
@@ -150,13 +154,22 @@ def analyse(rs, figdir):
         notes.append(f"dx = {r.meta['dx']:g} m: the largest speed {first}; the kinetic energy goes "
                      f"from {ke[k2]:.3g} J/m at t = 2 s to {np.max(ke[k2:]):.3g} J/m (largest "
                      f"later value) and {ke[-1]:.3g} J/m at the end.")
+    for r in (r for r in rs if r.meta["variant"] == "no-reconstructed"):
+        notes.append(f"The case file sets `stabilisation.reconstructed_viscosity = 1.0` "
+                     f"(docs/formulation.md, Sec. 5). The same run at dx = {r.meta['dx']:g} m without "
+                     f"it (the global default, 0; run '{r.label}', reached t = {r.reached():g} s): "
+                     f"worst L2 pressure error {pct(pressure_error(r)[0])}, max speed "
+                     f"{pct(speed_error(r))} of sqrt(gH). There an odd-even mode of the particle "
+                     f"layers along the side walls (alternate columns sliding up and down) grows "
+                     f"after the start-up transient: the MLS gradient does not see it and the nodal "
+                     f"artificial viscosity (0.05) damps it too weakly. The reconstructed form damps "
+                     f"that mode fully and leaves a linear velocity field alone.")
     if any("first exceeds" in n for n in notes):
         notes.append("Where the kinetic energy grows after the start-up transient has decayed, the "
                      "column is not at rest but unstable: some mode that the stabilised scheme's "
-                     "dissipation does not damp grows (the mode was not identified here; "
-                     "docs/formulation.md, Sec. 7, explains why an undamped mode grows under the "
-                     "explicit midpoint rule, by 1 + (omega dt)^4 / 8 per step). This is a limit "
-                     "of the model as it stands, not of the comparison.")
+                     "dissipation does not damp grows (docs/formulation.md, Sec. 7, explains why "
+                     "an undamped mode grows under the explicit midpoint rule, by "
+                     "1 + (omega dt)^4 / 8 per step).")
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Pressure and spurious speed",
                              columns=["dx [m]", "H/dx", "fluid particles", "particles", "reached t [s]",

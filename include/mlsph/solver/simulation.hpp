@@ -152,6 +152,13 @@ public:
     /// Per particle, the discrete second moment M_i of the normalised Morris operator at the last
     /// evaluation (1 for the other operators).
     const std::vector<Real>& viscous_moments() const { return moment_; }
+    /// Per particle, a bound (Gershgorin) of the spectral radius of the linearised dissipative
+    /// terms (bulk viscosity q, the viscous term) at the last evaluation, 1/s (0 for walls).
+    const std::vector<Real>& dissipation_rate() const { return dissipation_rate_; }
+    /// The step limit of the dissipative terms is dt <= dissipation_step_factor viscous_cfl / rate:
+    /// with the default viscous_cfl 0.125, |lambda| dt <= rate dt <= 2, the midpoint rule's limit
+    /// on the negative real axis.
+    static constexpr Real dissipation_step_factor = 16.0;
     /// Rows that take part in the rates (fluid, or wall with fluid within reach of the table).
     const std::vector<std::uint8_t>& active_rows() const { return active_; }
 
@@ -182,7 +189,8 @@ public:
             {"particles", ps_.memory_bytes()},
             {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
                                         cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
-                                        cap(stress_) + cap(grad_v_) + cap(reorder_done_)},
+                                        cap(stress_) + cap(grad_v_) + cap(reorder_done_) +
+                                        cap(stiff_) + cap(dissipation_rate_)},
             {"integrator copies", cap(x0_) + cap(v0_) + cap(acc0_) + cap(xdot0_) + cap(rho0_) +
                                       cap(drho0_)},
             {"neighbour search", search_.memory_bytes()},
@@ -222,17 +230,18 @@ public:
         ++evaluations_;
     }
 
-    /// The time step allowed by the acoustic, viscous and force conditions at the last
-    /// evaluated state.
+    /// The time step allowed by the acoustic, viscous and force conditions and by the spectral
+    /// bound of the dissipative terms (dissipation_rate) at the last evaluated state.
     Real stable_dt() const {
-        Real vmax2 = 0.0, amax2 = 0.0;
+        Real vmax2 = 0.0, amax2 = 0.0, rmax = 0.0;
         const Index n = ps_.size();
-#pragma omp parallel for schedule(static) reduction(max : vmax2, amax2)
+#pragma omp parallel for schedule(static) reduction(max : vmax2, amax2, rmax)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid)
                 continue;
             vmax2 = std::max(vmax2, ps_.velocity[i].squaredNorm());
             amax2 = std::max(amax2, acc_[i].squaredNorm());
+            rmax = std::max(rmax, dissipation_rate_[i]);
         }
         const Real h = s_.h;
         Real dt = s_.cfl * h / (c_max_ + std::sqrt(vmax2));
@@ -241,6 +250,12 @@ public:
         for (const auto& f : fluids_)
             if (f.viscosity > 0.0)
                 dt = std::min(dt, s_.viscous_cfl * f.eos.rest_density() * h * h / f.viscosity);
+        // The discrete dissipative operators (q, the viscous term) can be far stiffer than the
+        // continuum estimate above: their spectral radius grows with |grad N|^2 where a fit is
+        // nearly degenerate. The midpoint rule is stable on the negative real axis up to 2 / dt;
+        // rmax bounds the spectral radius (docs/formulation.md, Sec. 7).
+        if (rmax > 0.0)
+            dt = std::min(dt, dissipation_step_factor * s_.viscous_cfl / rmax);
         return std::min(dt, s_.max_dt);
     }
 
@@ -462,6 +477,8 @@ private:
             grad_v_.assign(static_cast<std::size_t>(n), MatD::Zero());
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
         mu_.assign(static_cast<std::size_t>(n), 0.0);
+        stiff_.assign(static_cast<std::size_t>(n), 0.0);
+        dissipation_rate_.assign(static_cast<std::size_t>(n), 0.0);
         active_list_.reserve(static_cast<std::size_t>(n));
         fluid_list_.reserve(static_cast<std::size_t>(n));
         moment_.assign(static_cast<std::size_t>(n), 1.0);
@@ -598,7 +615,7 @@ private:
         for (Index k = 0; k < na; ++k) {
             const Index i = active_list_[static_cast<std::size_t>(k)];
             const VecD vi = vel_kin_[i];
-            Real div = 0.0, moment = 0.0;
+            Real div = 0.0, moment = 0.0, gsum = 0.0;
             MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
                 if (mls_.dWr[p] == 0.0) // in the skin, beyond the support: grad N_j = 0
@@ -608,6 +625,7 @@ private:
                 div += dv.dot(grad_N(p));
                 if (need_L)
                     L.noalias() += dv * grad_N(p).transpose();
+                gsum += grad_N(p).norm();
                 if constexpr (Viscous) {
                     if (normalise && j != i) {
                         const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
@@ -634,6 +652,16 @@ private:
                 sigma += 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
             }
             stress_[i] = sigma;
+            // The nested (MLS of MLS) dissipative terms of this row, q and 2 mu D', move the force
+            // on a neighbour by at most V_i eta_i |grad N_k(x_i)| |grad N_n(x_i)| per unit velocity
+            // of neighbour k, with eta_i = alpha rho c0 h for q and 4 mu / 3 for 2 mu D' (the norm
+            // of v -> 2 mu D'(v g^T) n is at most 4/3 mu |v||g||n|): V_i eta_i sum_k |grad N_k(x_i)|
+            // is this row's share of the Gershgorin bound of their spectral radius (stable_dt,
+            // docs/formulation.md, Sec. 7).
+            Real eta = mls_viscous ? (4.0 / 3.0) * mu_[i] : 0.0;
+            if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0)
+                eta += alpha * ps_.density[i] * fluids_[ps_.fluid[i]].eos.sound_speed() * h;
+            stiff_[i] = ps_.volume[i] * eta * gsum;
         }
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
         const Real delta = s_.density_diffusion;
@@ -648,6 +676,7 @@ private:
             const Index i = fluid_list_[static_cast<std::size_t>(k)];
             VecD f = VecD::Zero(), xd = VecD::Zero(), gc = VecD::Zero();
             Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
+            Real rate = 0.0; // Gershgorin bound of the dissipative terms' spectral radius, times m_i
             const std::int32_t fi = ps_.fluid[i];
             const auto& eos = fluids_[fi].eos;
             const Real rho_i = ps_.density[i];
@@ -658,7 +687,9 @@ private:
                     continue;
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
-                f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
+                const VecD gn_ij = grad_N(table_.transposed(p, j));
+                f.noalias() -= ps_.volume[j] * (stress_[j] * gn_ij);
+                rate += stiff_[j] * gn_ij.norm();
                 xd += Real(mls_.N[p]) * vel_kin_[j];
                 if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
                     continue;
@@ -711,6 +742,7 @@ private:
                                    // truncated by the wall's outer edge: i's alone is used
                         k *= wall ? 1.0 / moment_[i] : 2.0 / (moment_[i] + moment_[j]);
                     f.noalias() += k * (vel_kin_[i] - vel_kin_[j]);
+                    rate += 2.0 * std::abs(k); // the diagonal and the neighbour's entry
                 }
                 if (shift) {
                     const Real w = kernel_.value(std::sqrt(r2));
@@ -743,6 +775,7 @@ private:
                 }
             }
             acc_[i] = f / ps_.mass[i] + g_;
+            dissipation_rate_[i] = rate / ps_.mass[i];
             drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
             xdot_[i] = xd;
             if (shift) // a truncated support (free surface): no shift, it would push outwards
@@ -838,7 +871,8 @@ private:
         if (!(dt > floor) || !std::isfinite(dt)) {
             std::ostringstream os;
             os << "time step collapsed at t = " << time_ << " (step " << steps_ << "): dt = " << dt
-               << " below the floor " << floor << "; " << describe_worst_acceleration();
+               << " below the floor " << floor << "; " << describe_worst_acceleration()
+               << describe_stiffest();
             throw SimulationError(os.str());
         }
     }
@@ -856,6 +890,26 @@ private:
         std::ostringstream os;
         os << "largest acceleration " << amax << " m/s2 at particle id " << ps_.id[worst] << " at ("
            << ps_.position[worst].transpose() << ")";
+        return os.str();
+    }
+
+    // The particle whose dissipative terms limit the step most (stable_dt), if they limit it.
+    std::string describe_stiffest() const {
+        Index worst = -1;
+        Real rmax = 0.0;
+        for (Index i = 0; i < ps_.size(); ++i)
+            if (ps_.kind[i] == ParticleKind::Fluid && dissipation_rate_[i] > rmax) {
+                rmax = dissipation_rate_[i];
+                worst = i;
+            }
+        if (worst < 0)
+            return "";
+        std::ostringstream os;
+        os << "; the dissipative terms (bulk and shear viscosity) allow dt = "
+           << dissipation_step_factor * s_.viscous_cfl / rmax << ", set by particle id "
+           << ps_.id[worst] << " at (" << ps_.position[worst].transpose() << ") with "
+           << table_.row_size(worst) << " neighbours"
+           << (mls_.fallback[worst] ? " (order-0 fallback)" : "");
         return os.str();
     }
 
@@ -909,6 +963,8 @@ private:
     std::vector<Real> rho_floor_; ///< per fluid: the density of zero gauge pressure
     std::int64_t active_built_ = -1;
     std::vector<Real> drho_, div_, mu_;
+    std::vector<Real> stiff_;            ///< per row: V eta sum_k |grad N_k| of the nested terms
+    std::vector<Real> dissipation_rate_; ///< per fluid particle: bound of the dissipative rates
     std::vector<Real> moment_; ///< second moment of the kernel gradient (MorrisNormalised)
     std::vector<VecD> grad_c_; ///< gradient of the kernel sum for the shifting
     std::vector<MatD> stress_;

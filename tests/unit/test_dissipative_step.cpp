@@ -1,0 +1,119 @@
+// The step limit of the dissipative terms (docs/formulation.md, Sec. 7; docs/robustness.md,
+// "The viscous rows"): on a lattice stretched the way a slumping viscous column stretches it
+// (columns of the initial lattice drawn apart, the particles of a column closed up), the nested
+// MLS terms (the bulk viscosity q and the viscous stress 2 mu D') and the pairwise Morris term
+// have eigenvalues far beyond the continuum estimate mu / (rho h^2). The step stable_dt() takes
+// must keep every eigenvalue lambda of the linearised momentum equation inside the midpoint
+// rule's stability interval, |lambda| dt <= 2, and the per-particle bound dissipation_rate()
+// must bound |lambda|. The continuum limits alone (acoustic and viscous) do not: the test also
+// asserts that, so that the configuration stays one that shows the failure.
+#include "mlsph/kernels/wendland_c2.hpp"
+#include "mlsph/solver/simulation.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+using namespace mlsph;
+
+namespace {
+
+using Sim2 = Simulation<2, WendlandC2<2>>;
+
+// Columns `gap` dx apart, their particles `pitch` dx apart and each off its column by up to
+// `wave` dx: the initial lattice lines of the mu1000 stress rows at t = 0.9 s are about 2-3 dx
+// apart, with 0.3-0.5 dx within a line, and wavy. Measured (this test's output): max |lambda|
+// 172 mu / (rho h^2) for the MLS operator (|lambda| dt 21.5 at the continuum step, 1.15 at
+// stable_dt()), 22.6 mu / (rho h^2) for the normalised Morris operator (2.83 and 1.18), and
+// |lambda| dt 1.56 and 1.17 for the bulk viscosity alone.
+Scene<2> stretched_lattice(Real dx, Real gap, Real pitch, int columns, int rows, Real wave) {
+    Scene<2> sc;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<Real> u(-1.0, 1.0);
+    const Real rho0 = 1000.0, V = gap * pitch * dx * dx;
+    for (int a = 0; a < columns; ++a)
+        for (int b = 0; b < rows; ++b) {
+            // a small offset per column, so that no two columns are exactly alike
+            const Vec2d x((a * gap + wave * u(rng)) * dx, (b + 0.1 * a) * pitch * dx);
+            sc.particles.add(x, Vec2d::Zero(), rho0 * V, V, 0, ParticleKind::Fluid);
+        }
+    sc.fluid_counts = {sc.particles.size()};
+    return sc;
+}
+
+struct Spectrum {
+    Real lambda_max = 0.0; // largest |lambda| of the linearised acceleration
+    Real rate_max = 0.0;   // largest dissipation_rate()
+    Real dt = 0.0;         // stable_dt()
+    Real dt_continuum = 0.0;
+};
+
+Spectrum linearised_spectrum(ViscousOperator op, Real mu, Real gap = 2.5, Real pitch = 0.3, Real wave = 0.2) {
+    const Real dx = 0.05, c0 = 20.0, rho0 = 1000.0;
+    SolverSettings s;
+    s.dx = dx;
+    s.h = 1.3 * dx;
+    s.gravity = Vec<3>::Zero();
+    s.hydrostatic_init = false;
+    s.artificial_viscosity = 0.0; // an acoustic-scale term, not in the bound
+    s.viscous_operator = op;
+    Sim2 sim(stretched_lattice(dx, gap, pitch, 6, 12, wave),
+             {FluidMaterial{"f", TaitEos(rho0, rho0 * c0 * c0 / 7.0, 7.0), mu}}, s);
+    auto& ps = sim.particles();
+    const Index n = ps.size();
+    // a = A v + a0 (positions and densities fixed): A column by column.
+    sim.evaluate_rates();
+    const std::vector<Vec2d> a0 = sim.acceleration();
+    Eigen::MatrixXd A(2 * n, 2 * n);
+    for (Index k = 0; k < n; ++k)
+        for (int c = 0; c < 2; ++c) {
+            ps.velocity[k][c] = 1.0;
+            sim.evaluate_rates();
+            for (Index l = 0; l < n; ++l)
+                for (int d = 0; d < 2; ++d)
+                    A(2 * l + d, 2 * k + c) = sim.acceleration()[l][d] - a0[l][d];
+            ps.velocity[k][c] = 0.0;
+        }
+    sim.evaluate_rates();
+    Spectrum r;
+    const Eigen::VectorXcd ev = A.eigenvalues();
+    for (Index k = 0; k < ev.size(); ++k)
+        r.lambda_max = std::max(r.lambda_max, std::abs(ev[k]));
+    for (Index i = 0; i < n; ++i)
+        r.rate_max = std::max(r.rate_max, sim.dissipation_rate()[i]);
+    r.dt = sim.stable_dt();
+    r.dt_continuum = std::min(s.cfl * s.h / c0, s.viscous_cfl * rho0 * s.h * s.h / mu);
+    std::printf("[ dissipative step ] operator %d, mu %g: max |lambda| %.4g 1/s (%.3g mu/(rho "
+                "h^2)), bound %.4g 1/s; |lambda| dt %.3f with the step, %.3f with the continuum "
+                "limits alone (dt %.3e s, %.3e s); %lld fallbacks\n",
+                static_cast<int>(op), mu, r.lambda_max, r.lambda_max * rho0 * s.h * s.h / mu,
+                r.rate_max, r.lambda_max * r.dt, r.lambda_max * r.dt_continuum, r.dt,
+                r.dt_continuum, static_cast<long long>(sim.fallbacks()));
+    return r;
+}
+
+} // namespace
+
+TEST(DissipativeStep, KeepsTheNestedAndPairwiseViscousTermsInsideTheMidpointStabilityInterval) {
+    for (auto op : {ViscousOperator::Mls, ViscousOperator::MorrisNormalised}) {
+        const Spectrum r = linearised_spectrum(op, 1000.0);
+        EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-9)) << "the bound must bound |lambda|";
+        EXPECT_LE(r.lambda_max * r.dt, 2.0) << "the midpoint rule is unstable beyond 2";
+        EXPECT_GT(r.lambda_max * r.dt_continuum, 2.0)
+            << "the configuration no longer shows the failure of the continuum limits";
+    }
+}
+
+// Without viscosity the bulk viscosity q alone is the nested term (here still inside the
+// interval at the acoustic step: the check is that the bound bounds it and the step keeps it).
+TEST(DissipativeStep, KeepsTheBulkViscosityInsideTheMidpointStabilityInterval) {
+    const Spectrum r = linearised_spectrum(ViscousOperator::Mls, 0.0);
+    EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-9));
+    EXPECT_LE(r.lambda_max * r.dt, 2.0);
+}

@@ -86,7 +86,7 @@ Spectrum linearised_spectrum(ViscousOperator op, Real mu, Real gap = 2.5, Real p
     for (Index k = 0; k < ev.size(); ++k)
         r.lambda_max = std::max(r.lambda_max, std::abs(ev[k]));
     for (Index i = 0; i < n; ++i)
-        r.rate_max = std::max(r.rate_max, sim.dissipation_rate()[i]);
+        r.rate_max = std::max(r.rate_max, Real(sim.dissipation_rate()[i]));
     r.dt = sim.stable_dt();
     r.dt_continuum = std::min(s.cfl * s.h / c0, s.viscous_cfl * rho0 * s.h * s.h / mu);
     std::printf("[ dissipative step ] operator %d, mu %g: max |lambda| %.4g 1/s (%.3g mu/(rho "
@@ -103,7 +103,7 @@ Spectrum linearised_spectrum(ViscousOperator op, Real mu, Real gap = 2.5, Real p
 TEST(DissipativeStep, KeepsTheNestedAndPairwiseViscousTermsInsideTheMidpointStabilityInterval) {
     for (auto op : {ViscousOperator::Mls, ViscousOperator::MorrisNormalised}) {
         const Spectrum r = linearised_spectrum(op, 1000.0);
-        EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-9)) << "the bound must bound |lambda|";
+        EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-6)) << "the bound must bound |lambda|";
         EXPECT_LE(r.lambda_max * r.dt, 2.0) << "the midpoint rule is unstable beyond 2";
         EXPECT_GT(r.lambda_max * r.dt_continuum, 2.0)
             << "the configuration no longer shows the failure of the continuum limits";
@@ -114,6 +114,6 @@ TEST(DissipativeStep, KeepsTheNestedAndPairwiseViscousTermsInsideTheMidpointStab
 // interval at the acoustic step: the check is that the bound bounds it and the step keeps it).
 TEST(DissipativeStep, KeepsTheBulkViscosityInsideTheMidpointStabilityInterval) {
     const Spectrum r = linearised_spectrum(ViscousOperator::Mls, 0.0);
-    EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-9));
+    EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-6));
     EXPECT_LE(r.lambda_max * r.dt, 2.0);
 }

@@ -154,7 +154,7 @@ public:
     const std::vector<Real>& viscous_moments() const { return moment_; }
     /// Per particle, a bound (Gershgorin) of the spectral radius of the linearised dissipative
     /// terms (bulk viscosity q, the viscous term) at the last evaluation, 1/s (0 for walls).
-    const std::vector<Real>& dissipation_rate() const { return dissipation_rate_; }
+    const std::vector<float>& dissipation_rate() const { return dissipation_rate_; }
     /// The step limit of the dissipative terms is dt <= dissipation_step_factor viscous_cfl / rate:
     /// with the default viscous_cfl 0.125, |lambda| dt <= rate dt <= 2, the midpoint rule's limit
     /// on the negative real axis.
@@ -241,7 +241,7 @@ public:
                 continue;
             vmax2 = std::max(vmax2, ps_.velocity[i].squaredNorm());
             amax2 = std::max(amax2, acc_[i].squaredNorm());
-            rmax = std::max(rmax, dissipation_rate_[i]);
+            rmax = std::max(rmax, Real(dissipation_rate_[i]));
         }
         const Real h = s_.h;
         Real dt = s_.cfl * h / (c_max_ + std::sqrt(vmax2));
@@ -477,8 +477,8 @@ private:
             grad_v_.assign(static_cast<std::size_t>(n), MatD::Zero());
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
         mu_.assign(static_cast<std::size_t>(n), 0.0);
-        stiff_.assign(static_cast<std::size_t>(n), 0.0);
-        dissipation_rate_.assign(static_cast<std::size_t>(n), 0.0);
+        stiff_.assign(static_cast<std::size_t>(n), 0.0f);
+        dissipation_rate_.assign(static_cast<std::size_t>(n), 0.0f);
         active_list_.reserve(static_cast<std::size_t>(n));
         fluid_list_.reserve(static_cast<std::size_t>(n));
         moment_.assign(static_cast<std::size_t>(n), 1.0);
@@ -661,7 +661,7 @@ private:
             Real eta = mls_viscous ? (4.0 / 3.0) * mu_[i] : 0.0;
             if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0)
                 eta += alpha * ps_.density[i] * fluids_[ps_.fluid[i]].eos.sound_speed() * h;
-            stiff_[i] = ps_.volume[i] * eta * gsum;
+            stiff_[i] = static_cast<float>(ps_.volume[i] * eta * gsum);
         }
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
         const Real delta = s_.density_diffusion;
@@ -775,7 +775,7 @@ private:
                 }
             }
             acc_[i] = f / ps_.mass[i] + g_;
-            dissipation_rate_[i] = rate / ps_.mass[i];
+            dissipation_rate_[i] = static_cast<float>(rate / ps_.mass[i]);
             drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
             xdot_[i] = xd;
             if (shift) // a truncated support (free surface): no shift, it would push outwards
@@ -899,7 +899,7 @@ private:
         Real rmax = 0.0;
         for (Index i = 0; i < ps_.size(); ++i)
             if (ps_.kind[i] == ParticleKind::Fluid && dissipation_rate_[i] > rmax) {
-                rmax = dissipation_rate_[i];
+                rmax = Real(dissipation_rate_[i]);
                 worst = i;
             }
         if (worst < 0)
@@ -963,8 +963,10 @@ private:
     std::vector<Real> rho_floor_; ///< per fluid: the density of zero gauge pressure
     std::int64_t active_built_ = -1;
     std::vector<Real> drho_, div_, mu_;
-    std::vector<Real> stiff_;            ///< per row: V eta sum_k |grad N_k| of the nested terms
-    std::vector<Real> dissipation_rate_; ///< per fluid particle: bound of the dissipative rates
+    // In float: bounds for the step need no more digits, and the memory budget per particle is
+    // tight (MemoryAccount.BytesPerParticleAndPairFromTheLayout).
+    std::vector<float> stiff_;            ///< per row: V eta sum_k |grad N_k| of the nested terms
+    std::vector<float> dissipation_rate_; ///< per fluid particle: bound of the dissipative rates
     std::vector<Real> moment_; ///< second moment of the kernel gradient (MorrisNormalised)
     std::vector<VecD> grad_c_; ///< gradient of the kernel sum for the shifting
     std::vector<MatD> stress_;

@@ -29,9 +29,10 @@ using Sim2 = Simulation<2, WendlandC2<2>>;
 // Columns `gap` dx apart, their particles `pitch` dx apart and each off its column by up to
 // `wave` dx: the initial lattice lines of the mu1000 stress rows at t = 0.9 s are about 2-3 dx
 // apart, with 0.3-0.5 dx within a line, and wavy. Measured (this test's output): max |lambda|
-// 172 mu / (rho h^2) for the MLS operator (|lambda| dt 21.5 at the continuum step, 1.15 at
-// stable_dt()), 22.6 mu / (rho h^2) for the normalised Morris operator (2.83 and 1.18), and
-// |lambda| dt 1.56 and 1.17 for the bulk viscosity alone.
+// 170 mu / (rho h^2) for the MLS operator (|lambda| dt 21.2 at the continuum step, 1.15 at
+// stable_dt()), 20.2 mu / (rho h^2) for the normalised Morris operator (2.53 and 1.19), and
+// |lambda| dt 1.11 at the acoustic step for the bulk viscosity alone (capped; 1.56 without the
+// cap, which needed the step at 0.75 of the acoustic one).
 Scene<2> stretched_lattice(Real dx, Real gap, Real pitch, int columns, int rows, Real wave) {
     Scene<2> sc;
     std::mt19937_64 rng(7);
@@ -115,5 +116,16 @@ TEST(DissipativeStep, KeepsTheNestedAndPairwiseViscousTermsInsideTheMidpointStab
 TEST(DissipativeStep, KeepsTheBulkViscosityInsideTheMidpointStabilityInterval) {
     const Spectrum r = linearised_spectrum(ViscousOperator::Mls, 0.0);
     EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-6));
+    EXPECT_LE(r.lambda_max * r.dt, 2.0);
+}
+
+// The bulk viscosity q is capped where its own rate alpha rho c0 h (sum_k |grad N_k|)^2 / rho
+// exceeds 1 / dt_c, dt_c = cfl h / c0 the acoustic step at rest (docs/formulation.md, Sec. 4):
+// on the stretched lattice, where q alone pulled the step to 0.75 of the acoustic one, the
+// acoustic step sets it again, and the modes stay inside the interval.
+TEST(DissipativeStep, BulkViscosityIsCappedAtTheAcousticRate) {
+    const Spectrum r = linearised_spectrum(ViscousOperator::Mls, 0.0);
+    const Real dt_acoustic = r.dt_continuum;
+    EXPECT_GE(r.dt, dt_acoustic * (1.0 - 1e-12));
     EXPECT_LE(r.lambda_max * r.dt, 2.0);
 }

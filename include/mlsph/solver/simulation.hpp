@@ -642,9 +642,15 @@ private:
             Real pq = ps_.pressure[i];
             if (s_.clip_tension && ps_.kind[i] == ParticleKind::Fluid)
                 pq = std::max(pq, 0.0);
+            Real eta_q = 0.0;
             if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0) {
                 const auto& eos = fluids_[ps_.fluid[i]].eos;
-                pq += -alpha * ps_.density[i] * eos.sound_speed() * h * div;
+                eta_q = alpha * ps_.density[i] * eos.sound_speed() * h;
+                const Real rate_q = eta_q * gsum * gsum / ps_.density[i];
+                const Real cap = c_max_ / (s_.cfl * h);
+                if (rate_q > cap)
+                    eta_q *= cap / rate_q;
+                pq += -eta_q * div;
             }
             MatD sigma = -pq * MatD::Identity();
             if (mls_viscous) {
@@ -659,8 +665,7 @@ private:
             // is this row's share of the Gershgorin bound of their spectral radius (stable_dt,
             // docs/formulation.md, Sec. 7).
             Real eta = mls_viscous ? (4.0 / 3.0) * mu_[i] : 0.0;
-            if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0)
-                eta += alpha * ps_.density[i] * fluids_[ps_.fluid[i]].eos.sound_speed() * h;
+            eta += eta_q;
             stiff_[i] = static_cast<float>(ps_.volume[i] * eta * gsum);
         }
         // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.

@@ -64,6 +64,10 @@ Spectrum linearised_spectrum(ViscousOperator op, Real mu, Real gap = 2.5, Real p
     s.hydrostatic_init = false;
     s.artificial_viscosity = 0.0; // an acoustic-scale term, not in the bound
     s.viscous_operator = op;
+    // The fits of this lattice are nearly degenerate; with the case default fallback threshold
+    // (1e2) most of them fall back to order 0. The bound must hold for any fit a threshold lets
+    // through, so the test takes the threshold of 57d91db, where the stress rows failed.
+    s.mls.max_condition = 1e6;
     Sim2 sim(stretched_lattice(dx, gap, pitch, 6, 12, wave),
              {FluidMaterial{"f", TaitEos(rho0, rho0 * c0 * c0 / 7.0, 7.0), mu}}, s);
     auto& ps = sim.particles();

@@ -5,12 +5,13 @@
 //  - a linear velocity field feels none of it (to round-off), where the nodal form brakes it;
 //  - the odd-even mode of the particle layers, which the MLS gradient does not see, feels all of
 //    it: exactly the force of the nodal form;
-//  - on a free blob with a smooth random velocity field the pair forces still cancel in sum and
-//    in torque (to round-off) and linear momentum is constant over 1000 steps.
+// (That its pair forces cancel in sum and in torque and keep linear momentum over 1000 steps is
+// the FreeBlob instance with reconstructed viscosity 0.5 in test_solver.cpp.)
 #include "mlsph/case/case_reader.hpp"
 #include "mlsph/geometry/scene.hpp"
 #include "mlsph/kernels/wendland_c2.hpp"
 #include "mlsph/solver/simulation.hpp"
+#include "support/case_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -99,27 +100,12 @@ TEST(ArtificialViscosity, ReconstructedFormLeavesALinearFieldUndamped) {
 // form's force. This is the mode that grows at the side walls of the hydrostatic tank
 // (docs/validation.md) and that the viscosity exists to damp.
 TEST(ArtificialViscosity, ReconstructedFormDampsTheOddEvenModeLikeTheNodalForm) {
-    const std::string text = R"(
-[case]
-name = "lattice"
-dimension = 2
-[particles]
-spacing = 0.03125
-[[fluid]]
-name = "f"
-density = 1000.0
-sound_speed = 20.0
-hydrostatic = false
-  [[fluid.region]]
-  box = { min = [0.0, 0.0], max = [1.0, 1.0] }
-[domain]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-periodic = [true, true]
-[time]
-end = 1.0
-)";
-    const CaseSpec spec = parse_case(text, "lattice.toml");
+    test::BoxCase c;
+    c.name = "lattice";
+    c.spacing = 0.03125;
+    c.hydrostatic = false;
+    c.domain = test::Box2{};
+    const CaseSpec spec = c.spec();
     const Real dx = spec.spacing;
     auto make = [&](bool reconstructed) {
         auto scene = build_scene<2>(spec);
@@ -150,50 +136,4 @@ end = 1.0
     // The MLS gradient of the mode is zero only to round-off (1e-16 of U / dx), so is the part
     // reconstructed away.
     EXPECT_LT(worst, 1e-10 * scale);
-}
-
-// A free blob with a smooth random velocity field plus a rigid rotation: the reconstructed pair
-// force is still central (along x_ij) and antisymmetric, so the force and torque sums vanish to
-// round-off at every evaluation and linear momentum stays constant over 1000 steps (as the
-// FreeBlob tests of test_solver.cpp assert for the nodal form).
-TEST(ArtificialViscosity, ReconstructedFormKeepsForceAndTorqueBalance) {
-    const Real dx = 0.05;
-    auto v = [](const Vec2d& x) -> Vec2d {
-        return Vec2d(0.3 * std::sin(2.1 * x[1] + 0.4) - 0.8 * x[1],
-                     -0.2 * std::cos(1.7 * x[0]) + 0.8 * x[0]);
-    };
-    auto s = av_only(dx, 0.5, true);
-    s.bulk_viscosity = 0.05;
-    s.density_diffusion = 0.1;
-    Sim2 sim(disc(0.5, dx, 3, v), water(), s);
-    const auto& ps = sim.particles();
-    auto momentum = [&] {
-        Vec2d P = Vec2d::Zero();
-        for (Index i = 0; i < ps.size(); ++i)
-            P += ps.mass[i] * ps.velocity[i];
-        return P;
-    };
-    const Vec2d P0 = momentum();
-    Real P_scale = 0.0;
-    for (Index i = 0; i < ps.size(); ++i)
-        P_scale += ps.mass[i] * ps.velocity[i].norm();
-    for (int step = 0; step < 1000; ++step) {
-        sim.step();
-        if (step % 50 != 0)
-            continue;
-        sim.evaluate_rates();
-        Vec2d F_sum = Vec2d::Zero();
-        Real torque = 0.0, f_scale = 0.0, t_scale = 0.0;
-        for (Index i = 0; i < ps.size(); ++i) {
-            const Vec2d F = ps.mass[i] * sim.acceleration()[i];
-            F_sum += F;
-            torque += ps.position[i][0] * F[1] - ps.position[i][1] * F[0];
-            f_scale += F.norm();
-            t_scale += ps.position[i].norm() * F.norm();
-        }
-        ASSERT_GT(f_scale, 0.0);
-        ASSERT_LT(F_sum.norm(), 1e-12 * f_scale) << "step " << step;
-        ASSERT_LT(std::abs(torque), 1e-12 * t_scale) << "step " << step;
-    }
-    EXPECT_LT((momentum() - P0).norm(), 1e-12 * P_scale);
 }

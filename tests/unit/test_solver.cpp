@@ -118,15 +118,17 @@ TEST(Solver, PressureGradientAcceleratesTowardsLowPressure) {
     EXPECT_LT(worst, 0.8 * k / B);
 }
 
+// (mu, derivative, viscous operator, reconstructed viscosity)
 class FreeBlob
-    : public ::testing::TestWithParam<std::tuple<Real, MlsDerivative, ViscousOperator>> {};
+    : public ::testing::TestWithParam<std::tuple<Real, MlsDerivative, ViscousOperator, Real>> {};
 
 TEST_P(FreeBlob, InternalForcesAndTorquesVanishAndMomentumIsConstant) {
-    const auto [mu, derivative, op] = GetParam();
+    const auto [mu, derivative, op, reconstructed] = GetParam();
     const Real dx = 0.05;
     auto s = settings_for(dx);
     s.mls.derivative = derivative;
     s.viscous_operator = op;
+    s.reconstructed_viscosity = reconstructed; // central and antisymmetric like the nodal form
     // The Morris pair force is along v_ij, not x_ij: the torque sum is not an invariant of it
     // (docs/formulation.md, Sec. 5); it is printed, and asserted only for the MLS operator.
     const bool central = mu == 0.0 || op == ViscousOperator::Mls;
@@ -163,14 +165,15 @@ TEST_P(FreeBlob, InternalForcesAndTorquesVanishAndMomentumIsConstant) {
     EXPECT_LT((momentum() - P0).norm(), 1e-12 * P_scale);
 }
 
-INSTANTIATE_TEST_SUITE_P(InviscidAndViscous, FreeBlob,
-                         ::testing::Values(
-                             std::make_tuple(0.0, MlsDerivative::Full, ViscousOperator::Mls),
-                             std::make_tuple(0.0, MlsDerivative::Diffuse, ViscousOperator::Mls),
-                             std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Mls),
-                             std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Morris),
-                             std::make_tuple(5.0, MlsDerivative::Full,
-                                             ViscousOperator::MorrisNormalised)));
+INSTANTIATE_TEST_SUITE_P(
+    InviscidAndViscous, FreeBlob,
+    ::testing::Values(std::make_tuple(0.0, MlsDerivative::Full, ViscousOperator::Mls, 0.0),
+                      std::make_tuple(0.0, MlsDerivative::Diffuse, ViscousOperator::Mls, 0.0),
+                      std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Mls, 0.0),
+                      std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Morris, 0.0),
+                      std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::MorrisNormalised,
+                                      0.0),
+                      std::make_tuple(0.0, MlsDerivative::Full, ViscousOperator::Mls, 0.5)));
 
 // Angular momentum: dL/dt = sum_i m_i (v-hat_i x v_i) since particles move with the MLS
 // interpolated velocity (10); the drift is a spatial interpolation error, O(h^2), not a time
@@ -356,8 +359,8 @@ Real lattice_moment(bool odd_even = false) {
 // 1e-4) of 1 or M.
 TEST(ViscousOperator, LaplacianOfAShearWaveOnALatticeIsSecondOrder) {
     const Real M = lattice_moment();
-    for (auto op : {ViscousOperator::Mls, ViscousOperator::Morris,
-                    ViscousOperator::MorrisNormalised}) {
+    for (auto op :
+         {ViscousOperator::Mls, ViscousOperator::Morris, ViscousOperator::MorrisNormalised}) {
         const Real r16 = laplacian_ratio(16, op), r32 = laplacian_ratio(32, op),
                    r64 = laplacian_ratio(64, op);
         const Real order = std::log2(std::abs((r16 - r32) / (r32 - r64)));
@@ -377,8 +380,8 @@ TEST(ViscousOperator, LaplacianOfAShearWaveOnALatticeIsSecondOrder) {
 // mode (measured 0.825 of it), over M for the normalised operator (0.857).
 TEST(ViscousOperator, OddEvenModeOfTheLayersIsSeenOnlyByThePairwiseOperators) {
     const Real expected = lattice_moment(true), M = lattice_moment();
-    for (auto op : {ViscousOperator::Mls, ViscousOperator::Morris,
-                    ViscousOperator::MorrisNormalised}) {
+    for (auto op :
+         {ViscousOperator::Mls, ViscousOperator::Morris, ViscousOperator::MorrisNormalised}) {
         const Real r = laplacian_ratio(32, op, true);
         std::printf("[ odd-even ] operator %d: a / (nu * second difference) = %.6f (lattice sum "
                     "%.6f)\n",

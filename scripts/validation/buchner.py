@@ -33,9 +33,9 @@ def runs():
     return out
 
 
-def signal(run):
+def signal(run, column="p_P1"):
     c = run.csv()
-    return c["time"] * TS, c["p_P1"] / (RHO * G * H)
+    return c["time"] * TS, c[column] / (RHO * G * H)
 
 
 def peak(t, p):
@@ -44,10 +44,28 @@ def peak(t, p):
     return float(t[k]), float(p[k])
 
 
-def errors(run, ref):
+def errors(run, ref, column="p_P1"):
     te, pe = peak(ref["time"], ref["P1"])
-    ts, ps = peak(*signal(run))
+    ts, ps = peak(*signal(run, column))
     return abs(ts - te) / te, abs(ps - pe) / pe, ts, ps, te, pe
+
+
+def tongue(run, T=2.4, x0=2.6, x1=3.0):
+    """The depth of the layer approaching the wall at the frame nearest t* = T: the highest fluid
+    particle (plus dx/2) over x0 <= x <= x1, against Ritter's dam-break solution there."""
+    t, _ = min(run.frames(), key=lambda f: abs(f[0] * TS - T))
+    _, d = run.frame_at(t)
+    x, f = d["points"], d["fluid"].astype(int).ravel() >= 0
+    dx = H / run.meta["n"]
+    depth = []
+    for xc in np.linspace(x0, x1, 5):
+        sel = f & (np.abs(x[:, 0] - xc) < dx)
+        depth.append(float(x[sel, 1].max()) + 0.5 * dx if sel.any() else 0.0)
+    c = math.sqrt(G * H)
+    ritter = [max(0.0, 2 * c - (xc - 2 * H) / t) ** 2 / (9 * G) for xc in (x0, x1)]
+    return (f"{min(depth):.3f} to {max(depth):.3f} m deep over {x0:g} <= x <= {x1:g} m at "
+            f"t* = {t * TS:.2f} (H/dx = {run.meta['n']}; Ritter's solution: {ritter[0]:.3f} to "
+            f"{ritter[1]:.3f} m)")
 
 
 def analyse(rs, figdir):
@@ -61,6 +79,14 @@ def analyse(rs, figdir):
         rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
                      f"{r.reached() * TS:.2f}", fmt(ts, 4), fmt(te, 4), pct(et), fmt(ps, 3), fmt(pe, 3),
                      pct(ep), run_status(s), wall_time(s)])
+    # The same face read by the wall-force sensor (P1_force, method = "wall_force"), where the
+    # run has it: reported beside the documented rule, not instead of it.
+    force_rows = []
+    for r in main:
+        if "p_P1_force" not in r.csv().dtype.names:
+            continue
+        et, ep, ts, ps, te, pe = errors(r, ref, "p_P1_force")
+        force_rows.append([fmt(r.meta["n"]), fmt(ts, 4), pct(et), fmt(ps, 3), pct(ep)])
     ns = [r.meta["n"] for r in main]
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
                             lambda r: [pct(e) for e in errors(r, ref)[:2]])
@@ -109,13 +135,28 @@ def analyse(rs, figdir):
                  f"at H/dx = {r.meta['n']}" for r in main)
              + ": in this impact the extrapolated wall pressure does not hold the fluid off the "
              "wall by itself, and the geometric push-out, which removes the normal velocity without "
-             "building pressure, takes part of the load. This is a limit of the wall model."]
+             "building pressure, takes part of the load. This is a limit of the wall model.",
+             "The wall-force sensor (table 'P1 from the wall load') reads the same face as the "
+             "load the fluid puts on the wall particles behind it, the force of the fluid's "
+             "momentum balance. In the impinging jet (cases/impingingjet.toml, "
+             "`scripts/impinging-jet`) it carries 84 % of the momentum flux where the Shepard "
+             "rule reads 62 %, and it reads the hydrostatic pressure in a tank at rest "
+             "(tests/unit/test_wall_load.cpp). The targets stay on the Shepard rule, the one "
+             "fixed before the comparison. Both sensors read far below the experiment in the "
+             "impact window, so the low pressure is the flow's, not the sensor's: the layer that "
+             "reaches the wall is thin, " + tongue(main[0]) + ", below the sensor at "
+             "y = 0.16 m."]
     return dict(setup=setup, figures=[figname],
                 tables=[dict(title="Impact peak at P1",
                              columns=["H/dx", "fluid particles", "particles", "reached t*",
                                       "peak t* (sim)", "peak t* (exp)", "time error",
                                       "peak p* (sim)", "peak p* (exp)", "value error", "run",
                                       "wall time [s]"], rows=rows),
+                        dict(title="P1 from the wall load (wall-force sensor, same face)",
+                             columns=["H/dx", "peak t* (sim)", "time error", "peak p* (sim)",
+                                      "value error"],
+                             rows=force_rows or [["none (runs without the P1_force sensor)",
+                                                  "", "", "", ""]]),
                         dict(title=f"MLS variants at H/dx = {ns[0]}",
                              columns=["variant", "H/dx", "time error", "value error", "run",
                                       "wall time [s]"], rows=var_rows)],

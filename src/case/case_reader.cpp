@@ -1217,7 +1217,7 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
         for (std::size_t i = 0; i < segs->size(); ++i) {
             const toml::table& pt = *(*segs)[i].as_table();
             const std::string p = index_path("probe.segment", i);
-            check_keys(c, pt, p, {"name", "start", "end"});
+            check_keys(c, pt, p, {"name", "start", "end", "method"});
             SegmentProbeSpec probe;
             check_name(pt, p, probe.name);
             const bool ok_a = read_vector(c, pt, p, "start", probe.start, true);
@@ -1225,6 +1225,12 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
             if (ok_a && ok_b && probe.start == probe.end)
                 c.error(*pt.get("end"), join_path(p, "end"),
                         "a segment probe needs start != end (use [[probe.point]] for a point)");
+            read_enum<SegmentMethod>(
+                c, pt, p, "method", probe.method,
+                {{"shepard", SegmentMethod::Shepard}, {"wall_force", SegmentMethod::WallForce}});
+            if (probe.method == SegmentMethod::WallForce && s.dimension != 2)
+                c.error(*pt.get("method"), join_path(p, "method"),
+                        "method = \"wall_force\" is a force per unit length: 2D cases only");
             s.segment_probes.push_back(std::move(probe));
         }
 }

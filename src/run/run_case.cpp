@@ -14,6 +14,7 @@
 #include "mlsph/kernels/kernels.hpp"
 #include "mlsph/solver/case_settings.hpp"
 #include "mlsph/solver/simulation.hpp"
+#include "mlsph/solver/wall_load.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -110,6 +111,7 @@ public:
         sim_ = std::make_unique<Simulation<Dim, Kernel>>(std::move(scene), fluid_materials(spec_),
                                                          solver_settings(spec_));
         auto& sim = *sim_;
+        check_segment_probes(sim);
         sim.evaluate_rates();
         const Real dt0 = std::min(sim.stable_dt(), spec_.time.end_time);
         sum.particles = sim.particles().size();
@@ -677,13 +679,18 @@ private:
             row.push_back(std::min(height, L));
         }
         for (const auto& sp : spec_.segment_probes) {
-            // A sensor face: the mean of the point value at points at most dx/2 apart along the
-            // segment, ends included (a dry point counts as 0, as a dry sensor reads 0).
             Vec<Dim> a, b;
             for (int k = 0; k < Dim; ++k) {
                 a[k] = sp.start[k];
                 b[k] = sp.end[k];
             }
+            if constexpr (Dim == 2)
+                if (sp.method == SegmentMethod::WallForce) { // the reader allows it in 2D only
+                    row.push_back(wall_face_pressure(sim, a, b));
+                    continue;
+                }
+            // A sensor face: the mean of the point value at points at most dx/2 apart along the
+            // segment, ends included (a dry point counts as 0, as a dry sensor reads 0).
             const int n = 1 + static_cast<int>(std::ceil((b - a).norm() / (0.5 * spec_.spacing)));
             Real sum = 0.0;
             for (int m = 0; m <= n; ++m) {
@@ -698,6 +705,28 @@ private:
         row.push_back(static_cast<double>(sim.wall_corrections()));
         csv_->append(row);
         ++csv_rows_;
+    }
+
+    // A wall-force face must lie along a wall surface (docs/case-files.md, [[probe.segment]]).
+    void check_segment_probes(const Simulation<Dim, Kernel>& sim) const {
+        std::vector<Diagnostic> bad;
+        for (std::size_t k = 0; k < spec_.segment_probes.size(); ++k) {
+            const auto& sp = spec_.segment_probes[k];
+            if constexpr (Dim == 2) {
+                if (sp.method != SegmentMethod::WallForce)
+                    continue;
+                const Real d = wall_face_offset(sim, Vec<2>(sp.start[0], sp.start[1]),
+                                                Vec<2>(sp.end[0], sp.end[1]));
+                if (!std::isfinite(d))
+                    bad.push_back({spec_.source_file, 0, fmt::format("probe.segment[{}].method", k),
+                                   "\"wall_force\"",
+                                   fmt::format("the face '{}' must lie along a wall surface, "
+                                               "within dx/2 of it",
+                                               sp.name)});
+            }
+        }
+        if (!bad.empty())
+            throw CaseError(bad);
     }
 
     // Potential energy of the fluid above its lowest particle: the scale against which energy

@@ -146,12 +146,23 @@ struct LineProbeSpec {
     std::array<double, 3> end{0, 0, 0};
 };
 
+/// How a segment probe turns the state into a sensor pressure.
+enum class SegmentMethod {
+    /// The mean of the point-probe value (a Shepard average of the fluid particles) at points
+    /// spaced at most dx/2 apart along the face, ends included.
+    Shepard,
+    /// The normal force the fluid exerts, through the stress term of (9), on the wall particles
+    /// behind the face, per unit face length (2D): the load a transducer measures, consistent
+    /// with the fluid's momentum balance.
+    WallForce,
+};
+
 struct SegmentProbeSpec {
-    /// Pressure averaged over the segment start->end (a pressure sensor's face on a wall): the
-    /// mean of the point-probe value at points spaced at most dx/2 apart, ends included.
+    /// Pressure over the segment start->end (a pressure sensor's face on a wall).
     std::string name;
     std::array<double, 3> start{0, 0, 0};
     std::array<double, 3> end{0, 0, 0};
+    SegmentMethod method = SegmentMethod::Shepard;
 };
 
 struct CaseSpec {

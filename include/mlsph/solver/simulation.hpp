@@ -155,6 +155,28 @@ public:
     /// Per particle, a bound (Gershgorin) of the spectral radius of the linearised dissipative
     /// terms (bulk viscosity q, the viscous term) at the last evaluation, 1/s (0 for walls).
     const std::vector<float>& dissipation_rate() const { return dissipation_rate_; }
+    /// The load the fluid puts on wall particle w through the stress term of (9), at the last
+    /// evaluation: the fluid stresses' push on w, -sum_f V_f sigma_f grad N_w(x_f), plus the
+    /// reaction to w's own stress pushing the fluid, V_w sigma_w sum_f grad N_f(x_w). The
+    /// grad N of a row sum to zero, so these loads over all walls add up to minus the term's
+    /// total force on the fluid (what a pressure transducer measures), and the stress of one wall
+    /// particle pushing another, internal to the wall, is left out. The pairwise viscosities and
+    /// the wall push-out are not in it.
+    VecD wall_load(Index w) const {
+        VecD f = VecD::Zero();
+        if (ps_.kind[w] == ParticleKind::Fluid || !active_[static_cast<std::size_t>(w)])
+            return f; // an idle wall has no fluid within its support
+        VecD own = VecD::Zero();
+        for (PairIndex p = table_.begin(w); p < table_.end(w); ++p) {
+            const Index j = table_.neighbors[p];
+            if (ps_.kind[j] != ParticleKind::Fluid || mls_.dWr[p] == 0.0)
+                continue;
+            f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
+            own += grad_N(p);
+        }
+        f.noalias() += ps_.volume[w] * (stress_[w] * own);
+        return f;
+    }
     /// The step limit of the dissipative terms is dt <= dissipation_step_factor viscous_cfl / rate:
     /// with the default viscous_cfl 0.125, |lambda| dt <= rate dt <= 2, the midpoint rule's limit
     /// on the negative real axis.

@@ -405,6 +405,7 @@ TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
             const MlsSettings set{weighting, derivative, 1e6};
             MlsShapeFunctions<D, double, double> dbl;
             MlsShapeFunctions<D, float, float, float> flt;
+            dbl.keep_kernel_values = flt.keep_kernel_values = true;
             dbl.compute(kernel, s.x, s.volume, t, set);
             flt.compute(kernel, s.x, s.volume, t, set);
             ASSERT_EQ(dbl.fallback, flt.fallback);
@@ -413,8 +414,38 @@ TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
                 ASSERT_EQ(flt.N[p], static_cast<float>(dbl.N[p])) << describe(set);
                 ASSERT_EQ(flt.dWr[p], static_cast<float>(dbl.dWr[p]));
                 ASSERT_EQ((dbl.dWr[p] == 0.0), (flt.dWr[p] == 0.0f)); // the skin test survives
+                ASSERT_EQ(flt.W[p], static_cast<float>(dbl.W[p]));
                 for (int d = 0; d < D; ++d)
                     ASSERT_EQ(flt.dN[p][d], static_cast<float>(dbl.dN[p][d]));
             }
         }
+}
+
+// W of every pair, on request only (the solver's particle shifting reads it): the unweighted
+// kernel at the pair's distance, whatever the weighting, 0 in the skin.
+TYPED_TEST(MlsTest, KernelValuesOnRequest) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 16);
+    const WendlandC2<D> kernel(1.3 * s.dx);
+    NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted}) {
+        const MlsSettings set{weighting, MlsDerivative::Full, 1e6};
+        MlsShapeFunctions<D, double, double> mls;
+        mls.compute(kernel, s.x, s.volume, t, set);
+        EXPECT_EQ(mls.W.capacity(), 0u);
+        mls.keep_kernel_values = true;
+        mls.compute(kernel, s.x, s.volume, t, set);
+        ASSERT_EQ(mls.W.size(), mls.dWr.size());
+        Index skin = 0;
+        for (Index i = 0; i < t.num_particles(); ++i)
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                const Real w = kernel.value((s.x[i] - s.x[t.neighbors[p]]).norm());
+                ASSERT_NEAR(mls.W[p], w, 1e-14 * kernel.value(0.0)) << describe(set);
+                ASSERT_EQ(mls.W[p] == 0.0, mls.dWr[p] == 0.0);
+                skin += mls.W[p] == 0.0 ? 1 : 0;
+            }
+        EXPECT_GT(skin, 0);
+    }
 }

@@ -254,27 +254,32 @@ TEST(Solver, HydrostaticColumnSettles) {
     EXPECT_GE(sim.min_wall_distance(), 0.25 * spec.spacing * (1 - 1e-9));
 }
 
+// With and without particle shifting (which reads the kernel values the MLS pass keeps).
 TEST(Solver, SameBitsOnOneAndTwoThreads) {
     const Real dx = 0.05;
-    std::vector<ParticleSet<2>> results;
-    for (int threads : {1, 2}) {
-        omp_set_num_threads(threads);
-        auto s = settings_for(dx);
-        s.mls.weighting = MlsWeighting::VolumeWeighted;
-        Sim2 sim(blob(0.5, dx, 5), water(1.0), s);
-        for (int k = 0; k < 100; ++k)
-            sim.step();
-        results.push_back(sim.particles());
-    }
-    omp_set_num_threads(omp_get_num_procs());
-    ASSERT_EQ(results[0].size(), results[1].size());
-    for (Index i = 0; i < results[0].size(); ++i) {
-        ASSERT_EQ(results[0].id[i], results[1].id[i]);
-        for (int d = 0; d < 2; ++d) {
-            ASSERT_EQ(results[0].position[i][d], results[1].position[i][d]);
-            ASSERT_EQ(results[0].velocity[i][d], results[1].velocity[i][d]);
+    for (Real shifting : {0.0, 1.0}) {
+        SCOPED_TRACE(shifting);
+        std::vector<ParticleSet<2>> results;
+        for (int threads : {1, 2}) {
+            omp_set_num_threads(threads);
+            auto s = settings_for(dx);
+            s.mls.weighting = MlsWeighting::VolumeWeighted;
+            s.shifting = shifting;
+            Sim2 sim(blob(0.5, dx, 5), water(1.0), s);
+            for (int k = 0; k < 100; ++k)
+                sim.step();
+            results.push_back(sim.particles());
         }
-        ASSERT_EQ(results[0].density[i], results[1].density[i]);
+        omp_set_num_threads(omp_get_num_procs());
+        ASSERT_EQ(results[0].size(), results[1].size());
+        for (Index i = 0; i < results[0].size(); ++i) {
+            ASSERT_EQ(results[0].id[i], results[1].id[i]);
+            for (int d = 0; d < 2; ++d) {
+                ASSERT_EQ(results[0].position[i][d], results[1].position[i][d]);
+                ASSERT_EQ(results[0].velocity[i][d], results[1].velocity[i][d]);
+            }
+            ASSERT_EQ(results[0].density[i], results[1].density[i]);
+        }
     }
 }
 

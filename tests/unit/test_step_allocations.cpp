@@ -252,29 +252,27 @@ TEST_P(StepAllocations, NoneInTheRunnersPerStepWork) {
 INSTANTIATE_TEST_SUITE_P(Threads, StepAllocations, ::testing::Values(1, 2),
                          [](const auto& info) { return std::to_string(info.param) + "threads"; });
 
-// The memory a run holds, from its data layout (docs/performance.md, "Memory"): the per-pair
-// arrays cost sizeof-many bytes a pair (neighbour index, transposed slot, N, (dW/dr)/r, grad N)
-// and Simulation::memory_account() holds no more than that plus the build's room (4 % + 256 a
-// thread); the per-particle arrays are counted once (no second copy of the particles: the cell
-// sort permutes in place). Budget at 25 pairs a particle (2D, h = 1.3 dx, skin 0.1 of the
-// support: the 1e6-particle dam break has 24.8): at most 1300 bytes a particle with N and grad N
-// in double, at most 1 KiB with MLSPH_PAIR_FLOAT; the runner's last-good copy of the state
-// included.
-TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
-    const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
-    Sim2 sim(build_scene<2>(spec), fluid_materials(spec), solver_settings(spec));
+namespace {
+
+struct Account {
+    double pair_arrays = 0.0, pair_limit = 0.0, pair_floor = 0.0;
+    double fixed = 0.0; ///< bytes a particle outside the pair arrays, last-good copy included
+};
+
+// The account after 20 steps of the dam break, against a layout of per_pair bytes a pair.
+Account account_after_steps(const CaseSpec& spec, const SolverSettings& settings,
+                            std::size_t per_pair) {
+    Sim2 sim(build_scene<2>(spec), fluid_materials(spec), settings);
     for (int k = 0; k < 20; ++k)
         sim.step();
     const double n = sim.particles().size();
     const double pairs = static_cast<double>(sim.table().num_pairs());
-    constexpr std::size_t per_pair = sizeof(Index) + sizeof(NeighborTable::Slot) +
-                                     3 * sizeof(ShapeReal) + sizeof(KernelPairReal);
-    static_assert(per_pair == (sizeof(ShapeReal) == 4 ? 22 : 34) + (sizeof(KernelPairReal) - 4));
-    double total = 0.0, pair_arrays = 0.0;
+    double total = 0.0;
+    Account a;
     for (const auto& m : sim.memory_account()) {
         total += static_cast<double>(m.bytes);
         if (std::string(m.name) == "neighbour table" || std::string(m.name) == "shape functions")
-            pair_arrays += static_cast<double>(m.bytes);
+            a.pair_arrays += static_cast<double>(m.bytes);
         std::printf("[ memory ] %-20s %7.1f bytes a particle\n", m.name,
                     static_cast<double>(m.bytes) / n);
     }
@@ -285,15 +283,50 @@ TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
                             last_good.rebuild_reference.capacity() * sizeof(Vec2d));
     const int threads = omp_get_max_threads();
     // offsets (8 a particle), fallback flags (1), the room of the in-place build
-    const double pair_limit = pairs * per_pair * 1.05 + n * 9.0 + 256.0 * 4 * threads + 64.0;
-    EXPECT_LE(pair_arrays, pair_limit);
-    EXPECT_GE(pair_arrays, pairs * per_pair);
-    const double fixed = (total - pair_arrays + last_good_bytes) / n;
-    const double at25 = fixed + 25.0 * per_pair + 9.0;
+    a.pair_limit = pairs * per_pair * 1.05 + n * 9.0 + 256.0 * 4 * threads + 64.0;
+    a.pair_floor = pairs * per_pair;
+    a.fixed = (total - a.pair_arrays + last_good_bytes) / n;
     std::printf("[ memory ] %.1f pairs a particle, %zu bytes a pair; %.1f bytes a particle here, "
                 "%.1f outside the pair arrays (last-good copy included): %.0f at 25 pairs a "
                 "particle\n",
-                pairs / n, per_pair, (total + last_good_bytes) / n, fixed, at25);
-    EXPECT_LE(fixed, 440.0); // 415 at 1e6 particles; a small scene has more capacity slack
-    EXPECT_LE(at25, sizeof(ShapeReal) == 4 ? 1024.0 : 1300.0);
+                pairs / n, per_pair, (total + last_good_bytes) / n, a.fixed,
+                a.fixed + 25.0 * per_pair + 9.0);
+    return a;
+}
+
+constexpr std::size_t per_pair = sizeof(Index) + sizeof(NeighborTable::Slot) +
+                                 3 * sizeof(ShapeReal) + sizeof(KernelPairReal);
+static_assert(per_pair == (sizeof(ShapeReal) == 4 ? 22 : 34) + (sizeof(KernelPairReal) - 4));
+
+} // namespace
+
+// The memory a run holds, from its data layout (docs/performance.md, "Memory"): the per-pair
+// arrays cost sizeof-many bytes a pair (neighbour index, transposed slot, N, (dW/dr)/r, grad N)
+// and Simulation::memory_account() holds no more than that plus the build's room (4 % + 256 a
+// thread); the per-particle arrays are counted once (no second copy of the particles: the cell
+// sort permutes in place). Budget at 25 pairs a particle (2D, h = 1.3 dx, skin 0.1 of the
+// support: the 1e6-particle dam break has 24.8): at most 1300 bytes a particle with N and grad N
+// in double, at most 1 KiB with MLSPH_PAIR_FLOAT; the runner's last-good copy of the state
+// included. The budget is that of the default stabilisation (no particle shifting).
+TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
+    const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
+    ASSERT_EQ(solver_settings(spec).shifting, 0.0);
+    const Account a = account_after_steps(spec, solver_settings(spec), per_pair);
+    EXPECT_LE(a.pair_arrays, a.pair_limit);
+    EXPECT_GE(a.pair_arrays, a.pair_floor);
+    EXPECT_LE(a.fixed, 440.0); // 415 at 1e6 particles; a small scene has more capacity slack
+    EXPECT_LE(a.fixed + 25.0 * per_pair + 9.0, sizeof(ShapeReal) == 4 ? 1024.0 : 1300.0);
+}
+
+// Particle shifting keeps W of every pair too (the MLS pass's value, read by the shifting term):
+// 4 bytes a pair more (KernelPairReal) in the scenes that use it (about 100 a particle at 25
+// pairs, above the budget of the default layout), none in the others.
+TEST(MemoryAccount, ShiftingKeepsTheKernelValueOfEveryPair) {
+    const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
+    SolverSettings settings = solver_settings(spec);
+    settings.shifting = 1.0;
+    const Account a = account_after_steps(spec, settings, per_pair + sizeof(KernelPairReal));
+    EXPECT_LE(a.pair_arrays, a.pair_limit);
+    EXPECT_GE(a.pair_arrays, a.pair_floor);
+    EXPECT_LE(a.fixed, 440.0);
 }

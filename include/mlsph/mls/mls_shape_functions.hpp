@@ -64,13 +64,17 @@ public:
     /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
     /// solver's pairwise terms reuse it instead of evaluating the kernel again.
     std::vector<DwStore> dWr;
+    /// W of the kernel (unweighted) for pair p, kept only with keep_kernel_values (empty
+    /// otherwise: 4 or 8 bytes a pair that only the solver's particle shifting reads).
+    std::vector<DwStore> W;
+    bool keep_kernel_values = false;
     std::vector<std::uint8_t> fallback; ///< per point: 1 if the order-0 fallback was used
     Index fallback_count = 0;
 
     /// Bytes held (capacities) by the arrays.
     std::size_t memory_bytes() const {
         return N.capacity() * sizeof(Store) + dN.capacity() * sizeof(VecS) +
-               dWr.capacity() * sizeof(DwStore) + fallback.capacity();
+               (dWr.capacity() + W.capacity()) * sizeof(DwStore) + fallback.capacity();
     }
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.
@@ -118,6 +122,8 @@ public:
         N.resize(static_cast<std::size_t>(table.num_pairs()));
         dN.resize(static_cast<std::size_t>(table.num_pairs()));
         dWr.resize(static_cast<std::size_t>(table.num_pairs()));
+        if (keep_kernel_values)
+            W.resize(static_cast<std::size_t>(table.num_pairs()));
         fallback.assign(static_cast<std::size_t>(table.num_particles()), 0);
     }
 
@@ -131,7 +137,8 @@ public:
         const bool ok = evaluate_point(
             kernel, settings, table.row_size(i),
             [&](Index k) { return domain.displacement(x[i], x[nb[k]]); },
-            [&](Index k) { return volume[nb[k]]; }, N.data() + b, dN.data() + b, dWr.data() + b);
+            [&](Index k) { return volume[nb[k]]; }, N.data() + b, dN.data() + b, dWr.data() + b,
+            keep_kernel_values ? W.data() + b : nullptr);
         fallback[static_cast<std::size_t>(i)] = ok ? 0 : 1;
         return ok;
     }
@@ -140,13 +147,13 @@ public:
     /// v(k) = V_node(k). Writes N_k(x) to N_out[k] and grad N_k(x) to dN_out[k]; returns false
     /// if the order-0 fallback was used. The nodes must include every node whose support
     /// covers x (else the reproducing identities do not hold). With dwr_out, (dW/dr)/r of the
-    /// unweighted kernel is written there too.
+    /// unweighted kernel is written there too, with w_out W of the unweighted kernel.
     /// The outputs may be float or double (computed in double either way).
     template <class Kernel, class DisplacementFn, class VolumeFn, class NT, class DNT,
               class DWT = Real>
     static bool evaluate_point(const Kernel& kernel, const MlsSettings& settings, Index count,
                                DisplacementFn&& r_of, VolumeFn&& v_of, NT* N_out, DNT* dN_out,
-                               DWT* dwr_out = nullptr) {
+                               DWT* dwr_out = nullptr, DWT* w_out = nullptr) {
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
@@ -170,6 +177,7 @@ public:
         alignas(64) Real ws[room];
         alignas(64) Real gs[Dim][room];
         alignas(64) Real dws[room];
+        alignas(64) Real kws[room]; // W unweighted (ws is W V with volume weighting)
         alignas(64) Real us[nu][room]; // u_1.., row by row of M: p_1.., then p_a p_b
         Lanes lane[Dim + 1][nsym]; // set by the last block, the first one summed
         int nodes = 0;
@@ -200,6 +208,7 @@ public:
             for (Index k = 0; k < mp; ++k) {
                 const KernelSample ks = kernel.sample(dws[k]);
                 dws[k] = ks.dw_over_r;
+                kws[k] = ks.w;
                 ws[k] = ks.w * vs[k];
                 const Real dwv = ks.dw_over_r * vs[k];
                 Real pv[Dim];
@@ -222,6 +231,9 @@ public:
             if (dwr_out)
                 for (Index k = 0; k < m; ++k)
                     dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
+            if (w_out)
+                for (Index k = 0; k < m; ++k)
+                    w_out[b0 + k] = static_cast<DWT>(kws[k]);
             // A pair in the skin (beyond the support) has w = grad w = 0 and adds exact zeros:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
             for (Index k = 0; k < m; ++k)

@@ -123,6 +123,7 @@ public:
         multi_fluid_ = fluids_.size() > 1;
         for (const auto& f : fluids_)
             rho_floor_.push_back(f.eos.density(0.0));
+        mls_.keep_kernel_values = s_.shifting > 0.0; // the shifting term's W of each pair
         initialise_state();
     }
 
@@ -698,8 +699,8 @@ private:
                 xd += Real(mls_.N[p]) * vel_kin_[j];
                 if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
                     continue;
-                // The pairwise terms share one displacement and the kernel gradient of the MLS
-                // pass.
+                // The pairwise terms share one displacement and the kernel gradient (and, for the
+                // shifting, the kernel value) of the MLS pass.
                 const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
                 const Real r2 = r.squaredNorm();
                 if (!(r2 > 0.0)) // coincident particles: no direction
@@ -750,7 +751,7 @@ private:
                     rate += 2.0 * std::abs(k); // the diagonal and the neighbour's entry
                 }
                 if (shift) {
-                    const Real w = kernel_.value(std::sqrt(r2));
+                    const Real w = Real(mls_.W[p]);
                     const Real q = w / w_dx, q2 = q * q;
                     csum += ps_.volume[j] * w;
                     gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;

@@ -78,6 +78,25 @@ Sums internal_sums(const Sim2& sim) {
 
 } // namespace
 
+// The Tait pressure takes (rho/rho0)^gamma by multiplication when gamma is whole: within a few
+// ulps of std::pow (not its bits); any other gamma is std::pow's.
+TEST(TaitEos, WholeGammaByMultiplicationWithinUlpsOfPow) {
+    const Real B = 1000.0 * 40.0 * 40.0 / 7.0;
+    for (Real gamma : {1.0, 2.0, 7.0, 7.5}) {
+        const TaitEos eos(1000.0, B, gamma, 50.0);
+        for (Real rho = 900.0; rho <= 1100.0; rho += 0.37) {
+            const Real x = std::pow(rho / 1000.0, gamma);
+            const Real p = eos.pressure(rho), p_pow = B * (x - 1.0) + 50.0;
+            if (gamma == 7.5)
+                ASSERT_EQ(p, p_pow);
+            else // the relative error of x^gamma times its condition in the pressure
+                ASSERT_LE(std::abs(p - p_pow),
+                          8.0 * std::numeric_limits<Real>::epsilon() * B * x + 1e-9)
+                    << "gamma " << gamma << " rho " << rho;
+        }
+    }
+}
+
 TEST(Solver, PressureGradientAcceleratesTowardsLowPressure) {
     // gamma = 1 makes p linear in rho: rho = rho0 (1 + k x / B) gives p = k x, and the interior
     // acceleration must be -grad p / rho = -k / rho along x (eq. (9) with the minus sign of the

@@ -674,7 +674,7 @@ private:
         const Real alpha_av = s_.artificial_viscosity, alpha_rec = s_.reconstructed_viscosity;
         const bool viscosity = alpha_av > 0.0 || alpha_rec > 0.0;
         const bool shift = s_.shifting > 0.0;
-        const Real w_dx = shift ? kernel_.value(s_.dx) : 1.0;
+        const Real inv_w_dx = shift ? 1.0 / kernel_.value(s_.dx) : 1.0; // no division a pair
         // (Wall rows keep the zero rates mark_active() gave them.)
         const Index nf = static_cast<Index>(fluid_list_.size());
 #pragma omp parallel for schedule(static)
@@ -706,8 +706,13 @@ private:
                 if (!(r2 > 0.0)) // coincident particles: no direction
                     continue;
                 const VecD gw = dwr * r; // grad_i W_ij
-                const Real inv_r2 = 1.0 / (r2 + eta2); // shared by both terms: one division
                 const bool wall = ps_.kind[j] != ParticleKind::Fluid;
+                // One division for 1 / (r2 + eta2), which the pairwise terms share, and the
+                // viscosity's 1 / (rho_i + rho_j) (a wall neighbour has i's density): the loop
+                // waited on the divide unit.
+                const Real rho_sum = rho_i + (wall ? rho_i : ps_.density[j]);
+                const Real inv_r2_rho = 1.0 / ((r2 + eta2) * rho_sum);
+                const Real inv_r2 = rho_sum * inv_r2_rho;
                 if (viscosity) {
                     // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
                     // a pairwise, antisymmetric, central force, so linear and angular momentum
@@ -727,12 +732,10 @@ private:
                         vr = alpha_av * vr + alpha_rec * vr_rec;
                         a = 1.0;
                     }
-                    const Real rho_j = wall ? rho_i : ps_.density[j];
                     const Real c_j =
                         wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
-                    const Real mu_ij = h * vr * inv_r2;
-                    const Real pi_ij = -a * 0.5 * (eos.sound_speed() + c_j) * mu_ij /
-                                       (0.5 * (rho_i + rho_j));
+                    // -a (c_i + c_j) / 2 h v_ij . r_ij / (r2 + eta2) / ((rho_i + rho_j) / 2)
+                    const Real pi_ij = -a * (eos.sound_speed() + c_j) * h * vr * inv_r2_rho;
                     const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
                     f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
                 }
@@ -752,7 +755,7 @@ private:
                 }
                 if (shift) {
                     const Real w = Real(mls_.W[p]);
-                    const Real q = w / w_dx, q2 = q * q;
+                    const Real q = w * inv_w_dx, q2 = q * q;
                     csum += ps_.volume[j] * w;
                     gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;
                 }

@@ -78,6 +78,25 @@ Sums internal_sums(const Sim2& sim) {
 
 } // namespace
 
+// The Tait pressure takes (rho/rho0)^gamma by multiplication when gamma is whole: within a few
+// ulps of std::pow (not its bits); any other gamma is std::pow's.
+TEST(TaitEos, WholeGammaByMultiplicationWithinUlpsOfPow) {
+    const Real B = 1000.0 * 40.0 * 40.0 / 7.0;
+    for (Real gamma : {1.0, 2.0, 7.0, 7.5}) {
+        const TaitEos eos(1000.0, B, gamma, 50.0);
+        for (Real rho = 900.0; rho <= 1100.0; rho += 0.37) {
+            const Real x = std::pow(rho / 1000.0, gamma);
+            const Real p = eos.pressure(rho), p_pow = B * (x - 1.0) + 50.0;
+            if (gamma == 7.5)
+                ASSERT_EQ(p, p_pow);
+            else // the relative error of x^gamma times its condition in the pressure
+                ASSERT_LE(std::abs(p - p_pow),
+                          8.0 * std::numeric_limits<Real>::epsilon() * B * x + 1e-9)
+                    << "gamma " << gamma << " rho " << rho;
+        }
+    }
+}
+
 TEST(Solver, PressureGradientAcceleratesTowardsLowPressure) {
     // gamma = 1 makes p linear in rho: rho = rho0 (1 + k x / B) gives p = k x, and the interior
     // acceleration must be -grad p / rho = -k / rho along x (eq. (9) with the minus sign of the
@@ -254,27 +273,32 @@ TEST(Solver, HydrostaticColumnSettles) {
     EXPECT_GE(sim.min_wall_distance(), 0.25 * spec.spacing * (1 - 1e-9));
 }
 
+// With and without particle shifting (which reads the kernel values the MLS pass keeps).
 TEST(Solver, SameBitsOnOneAndTwoThreads) {
     const Real dx = 0.05;
-    std::vector<ParticleSet<2>> results;
-    for (int threads : {1, 2}) {
-        omp_set_num_threads(threads);
-        auto s = settings_for(dx);
-        s.mls.weighting = MlsWeighting::VolumeWeighted;
-        Sim2 sim(blob(0.5, dx, 5), water(1.0), s);
-        for (int k = 0; k < 100; ++k)
-            sim.step();
-        results.push_back(sim.particles());
-    }
-    omp_set_num_threads(omp_get_num_procs());
-    ASSERT_EQ(results[0].size(), results[1].size());
-    for (Index i = 0; i < results[0].size(); ++i) {
-        ASSERT_EQ(results[0].id[i], results[1].id[i]);
-        for (int d = 0; d < 2; ++d) {
-            ASSERT_EQ(results[0].position[i][d], results[1].position[i][d]);
-            ASSERT_EQ(results[0].velocity[i][d], results[1].velocity[i][d]);
+    for (Real shifting : {0.0, 1.0}) {
+        SCOPED_TRACE(shifting);
+        std::vector<ParticleSet<2>> results;
+        for (int threads : {1, 2}) {
+            omp_set_num_threads(threads);
+            auto s = settings_for(dx);
+            s.mls.weighting = MlsWeighting::VolumeWeighted;
+            s.shifting = shifting;
+            Sim2 sim(blob(0.5, dx, 5), water(1.0), s);
+            for (int k = 0; k < 100; ++k)
+                sim.step();
+            results.push_back(sim.particles());
         }
-        ASSERT_EQ(results[0].density[i], results[1].density[i]);
+        omp_set_num_threads(omp_get_num_procs());
+        ASSERT_EQ(results[0].size(), results[1].size());
+        for (Index i = 0; i < results[0].size(); ++i) {
+            ASSERT_EQ(results[0].id[i], results[1].id[i]);
+            for (int d = 0; d < 2; ++d) {
+                ASSERT_EQ(results[0].position[i][d], results[1].position[i][d]);
+                ASSERT_EQ(results[0].velocity[i][d], results[1].velocity[i][d]);
+            }
+            ASSERT_EQ(results[0].density[i], results[1].density[i]);
+        }
     }
 }
 

@@ -13,6 +13,13 @@ foreach(src ${MLSPH_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endforeach()
 
+# Per-test timeouts of the whole-program tests, MLSPH_TIMEOUT_<seconds>: the sanitizer preset
+# sets the scale to 5 (its runs are 2 to 5 times slower, and a loaded machine doubles that).
+set(MLSPH_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on the timeouts of the whole-program tests")
+foreach(t 120 300 600)
+  math(EXPR MLSPH_TIMEOUT_${t} "${t} * ${MLSPH_TEST_TIMEOUT_SCALE}")
+endforeach()
+
 # Output readers (HDF5 C API, ParaView's pvpython) check what the writers produce.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/io/CMakeLists.txt)
   add_subdirectory(io)
@@ -43,4 +50,4 @@ add_test(NAME install_consumer
     -DWORK=${PROJECT_BINARY_DIR}/consumer-test
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(install_consumer PROPERTIES LABELS "install;nosan" TIMEOUT 600)
+set_tests_properties(install_consumer PROPERTIES LABELS "install;nosan" TIMEOUT ${MLSPH_TIMEOUT_600})

@@ -9,7 +9,7 @@ foreach(c ${bad_cases})
   get_filename_component(name ${c} NAME_WE)
   add_test(NAME cli_bad_case.${name}
     COMMAND ${CMAKE_COMMAND} -DRUN=${RUN} -DCASE=${c} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_bad_case.cmake)
-  set_tests_properties(cli_bad_case.${name} PROPERTIES LABELS "cli" TIMEOUT 120)
+  set_tests_properties(cli_bad_case.${name} PROPERTIES LABELS "cli" TIMEOUT ${MLSPH_TIMEOUT_120})
 endforeach()
 
 add_test(NAME cli_help COMMAND ${RUN} --help)
@@ -23,7 +23,7 @@ file(GLOB shipped_cases CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.toml)
 foreach(c ${shipped_cases})
   get_filename_component(name ${c} NAME_WE)
   add_test(NAME case_dry_run.${name} COMMAND ${RUN} ${c} --dry-run -o ${CMAKE_CURRENT_BINARY_DIR}/dry/${name})
-  set_tests_properties(case_dry_run.${name} PROPERTIES LABELS "cli" TIMEOUT 120
+  set_tests_properties(case_dry_run.${name} PROPERTIES LABELS "cli" TIMEOUT ${MLSPH_TIMEOUT_120}
     PASS_REGULAR_EXPRESSION "estimated steps")
 endforeach()
 
@@ -33,11 +33,11 @@ find_package(Python3 COMPONENTS Interpreter)
 add_test(NAME case_dambreak2fluid_coarse
   COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml -o ${CMAKE_CURRENT_BINARY_DIR}/dambreak2fluid_coarse
     --progress lines --set particles.spacing=0.08 --set output.interval=0.25)
-set_tests_properties(case_dambreak2fluid_coarse PROPERTIES LABELS "case" TIMEOUT 600
+set_tests_properties(case_dambreak2fluid_coarse PROPERTIES LABELS "case" TIMEOUT ${MLSPH_TIMEOUT_600}
   FIXTURES_SETUP dambreak2fluid_output)
 add_test(NAME case_dambreak3d
   COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/cases/dambreak3d.toml -o ${CMAKE_CURRENT_BINARY_DIR}/dambreak3d --progress lines)
-set_tests_properties(case_dambreak3d PROPERTIES LABELS "case" TIMEOUT 600 FIXTURES_SETUP dambreak3d_output)
+set_tests_properties(case_dambreak3d PROPERTIES LABELS "case" TIMEOUT ${MLSPH_TIMEOUT_600} FIXTURES_SETUP dambreak3d_output)
 
 # Checks of the run's summary and time series (mass per fluid, energy, particles lost).
 if(EXISTS /usr/bin/python3)
@@ -62,7 +62,7 @@ if(PVPYTHON)
       COMMAND ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_case_paraview.py
         ${CMAKE_CURRENT_BINARY_DIR}/${dir} ${base})
     set_tests_properties(case_${dir}_paraview PROPERTIES LABELS "case;io;nosan"
-      FIXTURES_REQUIRED ${base}_output TIMEOUT 300)
+      FIXTURES_REQUIRED ${base}_output TIMEOUT ${MLSPH_TIMEOUT_300})
   endforeach()
 endif()
 
@@ -74,7 +74,7 @@ if(EXISTS /usr/bin/python3)
     add_test(NAME restart_${mode}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py ${mode} --run ${RUN}
         --case ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_${mode})
-    set_tests_properties(restart_${mode} PROPERTIES LABELS "restart;cli" TIMEOUT 300)
+    set_tests_properties(restart_${mode} PROPERTIES LABELS "restart;cli" TIMEOUT ${MLSPH_TIMEOUT_300})
   endforeach()
   # The same bits with the pairwise viscous operator and particle shifting (their per-evaluation
   # arrays are not solver state): the Taylor-Green case at 20 x 20.
@@ -82,5 +82,5 @@ if(EXISTS /usr/bin/python3)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py bitwise --run ${RUN}
       --case ${PROJECT_SOURCE_DIR}/cases/taylorgreen.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_viscous
       --coarse particles.spacing=0.05 output.interval=0.05 "output.formats=['vtk','hdf5']" --end 0.7)
-  set_tests_properties(restart_bitwise_viscous_shifting PROPERTIES LABELS "restart;cli" TIMEOUT 300)
+  set_tests_properties(restart_bitwise_viscous_shifting PROPERTIES LABELS "restart;cli" TIMEOUT ${MLSPH_TIMEOUT_300})
 endif()

@@ -22,7 +22,7 @@ if(PVPYTHON)
   set_tests_properties(io_sample_output PROPERTIES FIXTURES_SETUP io_sample
     FIXTURES_REQUIRED io_sample_clean LABELS "io;nosan")
   set_tests_properties(io_paraview_check PROPERTIES FIXTURES_REQUIRED io_sample
-    LABELS "io;nosan" TIMEOUT 300)
+    LABELS "io;nosan" TIMEOUT ${MLSPH_TIMEOUT_300})
 else()
   message(STATUS "pvpython not found: the ParaView output check is not registered")
 endif()

@@ -29,7 +29,7 @@ foreach(row ${stress_rows})
   get_filename_component(base ${case} NAME_WE)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
   add_test(NAME stress_${name} COMMAND ${RUN} ${case} -o ${dir} ${common} ${extra})
-  set_tests_properties(stress_${name} PROPERTIES LABELS "stress" TIMEOUT 300
+  set_tests_properties(stress_${name} PROPERTIES LABELS "stress" TIMEOUT ${MLSPH_TIMEOUT_300}
     FIXTURES_SETUP stress_${name}_output)
   set(energy_check)
   if(energy STREQUAL "check")

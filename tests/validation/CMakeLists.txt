@@ -11,7 +11,7 @@ foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseui
   add_test(NAME validation_quick.${c}
     COMMAND /usr/bin/python3 ${VALIDATE} ${c} --quick --check --force --no-report
       --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/quick)
-  set_tests_properties(validation_quick.${c} PROPERTIES LABELS "case" TIMEOUT 600)
+  set_tests_properties(validation_quick.${c} PROPERTIES LABELS "case" TIMEOUT ${MLSPH_TIMEOUT_600})
   add_test(NAME validation.${c}
     COMMAND /usr/bin/python3 ${VALIDATE} ${c} --check --force --no-report
       --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/full)

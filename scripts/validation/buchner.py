@@ -83,7 +83,7 @@ def analyse(rs, figdir):
     # run has it: reported beside the documented rule, not instead of it.
     force_rows = []
     for r in main:
-        if "p_P1_force" not in r.csv().dtype.names:
+        if "p_P1_force" not in r.csv():
             continue
         et, ep, ts, ps, te, pe = errors(r, ref, "p_P1_force")
         force_rows.append([fmt(r.meta["n"]), fmt(ts, 4), pct(et), fmt(ps, 3), pct(ep)])

@@ -86,8 +86,10 @@ def write(path, figdir, cases):
          f"written {datetime.date.today().isoformat()} on {platform.machine()} with "
          f"{os.cpu_count()} cores;",
          "- the runs were made at commit" + ("s " if len(commits) > 1 else " ")
-         + ", ".join(f"`{c}`" for c in sorted(commits)) + " (a finished run is reused while its "
-         "case file and overrides are unchanged; `--force` reruns everything);",
+         + ", ".join(f"`{c}`" for c in sorted(commits)) + " (the checkout's HEAD when each run "
+         "started: a run made with `--binary` ran that binary, whatever it was built from; a "
+         "finished run is reused while its case file and overrides are unchanged; `--force` "
+         "reruns everything);",
          "- the machine was shared with other work while the runs ran (`nice -n 10`, "
          f"{OPT.threads} OpenMP thread{'s' if OPT.threads != 1 else ''} per run, one run at a time): wall times are indicative only;",
          "- run it all with `scripts/validate`, a subset with `scripts/validate CASE ...`, the coarse "

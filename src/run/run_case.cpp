@@ -715,9 +715,8 @@ private:
             if constexpr (Dim == 2) {
                 if (sp.method != SegmentMethod::WallForce)
                     continue;
-                const Real d = wall_face_offset(sim, Vec<2>(sp.start[0], sp.start[1]),
-                                                Vec<2>(sp.end[0], sp.end[1]));
-                if (!std::isfinite(d))
+                if (!wall_face_along_wall(sim, Vec<2>(sp.start[0], sp.start[1]),
+                                          Vec<2>(sp.end[0], sp.end[1])))
                     bad.push_back({spec_.source_file, 0, fmt::format("probe.segment[{}].method", k),
                                    "\"wall_force\"",
                                    fmt::format("the face '{}' must lie along a wall surface, "

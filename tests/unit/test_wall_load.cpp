@@ -10,7 +10,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 
 using namespace mlsph;
 
@@ -73,7 +72,7 @@ TEST(WallLoad, FacesOfATankAtRestReadTheHydrostaticPressure) {
 TEST(WallLoad, AFaceMustLieAlongAWall) {
     const CaseSpec spec = tank_case(0.0);
     Sim2 sim = test::make_simulation<Sim2>(spec, test::spacing_settings(spec));
-    EXPECT_DOUBLE_EQ(wall_face_offset(sim, Vec<2>(0.0, 0.1), Vec<2>(0.0, 0.2)), 0.0);
-    EXPECT_TRUE(std::isnan(wall_face_offset(sim, Vec<2>(0.5, 0.1), Vec<2>(0.5, 0.2))));
-    EXPECT_TRUE(std::isnan(wall_face_offset(sim, Vec<2>(0.0, 0.1), Vec<2>(0.1, 0.2))));
+    EXPECT_TRUE(wall_face_along_wall(sim, Vec<2>(0.0, 0.1), Vec<2>(0.0, 0.2)));
+    EXPECT_FALSE(wall_face_along_wall(sim, Vec<2>(0.5, 0.1), Vec<2>(0.5, 0.2))); // in the fluid
+    EXPECT_FALSE(wall_face_along_wall(sim, Vec<2>(0.0, 0.1), Vec<2>(0.1, 0.2))); // slanted
 }

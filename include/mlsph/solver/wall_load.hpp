@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace mlsph {
 
@@ -39,17 +38,15 @@ Real wall_face_pressure(const Sim& sim, const Vec<2>& a, const Vec<2>& b) {
     return load / L;
 }
 
-/// Distance of the face a-b's midpoint from the nearest wall surface if the face lies along that
-/// surface (within dx/2 of it and parallel to it); otherwise NaN, or infinity without walls.
+/// Whether the face a-b lies along a wall surface: its midpoint within dx/2 of the nearest wall
+/// and the face parallel to it (what wall_face_pressure needs to know which way the wall is).
 template <class Sim>
-Real wall_face_offset(const Sim& sim, const Vec<2>& a, const Vec<2>& b) {
+bool wall_face_along_wall(const Sim& sim, const Vec<2>& a, const Vec<2>& b) {
     if (sim.walls().empty())
-        return std::numeric_limits<Real>::infinity();
+        return false;
     const Vec<2> mid = 0.5 * (a + b), e = (b - a).normalized();
-    const Real d = sim.walls().signed_distance(mid);
-    const bool along = std::abs(d) <= 0.5 * sim.settings().dx &&
-                       std::abs(e.dot(sim.walls().outward_normal(mid))) < 1e-6;
-    return along ? d : std::numeric_limits<Real>::quiet_NaN();
+    return std::abs(sim.walls().signed_distance(mid)) <= 0.5 * sim.settings().dx &&
+           std::abs(e.dot(sim.walls().outward_normal(mid))) < 1e-6;
 }
 
 } // namespace mlsph

@@ -1,10 +1,12 @@
 """Rayleigh-Taylor instability (Hu & Adams 2007 / Grenier et al. 2009 set-up): bubble and spike
 positions at three resolutions (no published positions at hand: self-convergence only)."""
 import math
+import os
+import tomllib
 
 import numpy as np
 
-from .common import OPT, Run, check, fmt, observed_order, plt, run_status, save_figure, wall_time
+from .common import OPT, ROOT, Run, check, fmt, observed_order, plt, run_status, save_figure, wall_time
 
 TITLE = "Rayleigh-Taylor instability (density ratio 1.8, Re = 420)"
 IMPLEMENTED = True
@@ -20,8 +22,16 @@ SIGMA = math.sqrt(ATWOOD * K * G + NU ** 2 * K ** 4) - NU * K ** 2
 # amplitude below its start (y = 1 - A0). Linear theory grows the amplitude by e^{sigma t} = 33
 # by then, so a working solver passes with a wide margin (nonlinear saturation slows it, it does
 # not stop it); a solver whose fluids do not move under gravity, or do not feel each other,
-# fails. Measured: see the quick report.
-QUICK_T, QUICK_DROP = 3.0, A0
+# fails. Measured: see the quick report. And the particles must still fill the box (mean height
+# of the fluid at t = 3 above 0.99): measured 0.999 with the case's density re-initialisation,
+# 0.958 without it, when the pile-up at the floor has begun (scripts/density-reinit-study).
+QUICK_T, QUICK_DROP, QUICK_FILLED = 3.0, A0, 0.99
+
+
+def reinit_interval():
+    """The case file's stabilisation.density_reinit_interval (0 when it has none)."""
+    with open(os.path.join(ROOT, CASE), "rb") as f:
+        return tomllib.load(f).get("stabilisation", {}).get("density_reinit_interval", 0)
 
 
 def resolutions():
@@ -32,11 +42,12 @@ def runs():
     out = [Run("rayleightaylor", f"n{n}", CASE, [f"particles.spacing={1.0 / n:.10g}",
                                                   f"time.end={T:g}"], n=n, T_end=T, variant="")
            for n, T in resolutions()]
-    if not OPT.quick:  # does particle shifting keep the particles apart? (docs/formulation.md)
+    if not OPT.quick:  # what the density re-initialisation of the case file does
         n, T = resolutions()[0]
-        out.append(Run("rayleightaylor", f"n{n}-shift3", CASE,
+        out.append(Run("rayleightaylor", f"n{n}-noreinit", CASE,
                        [f"particles.spacing={1.0 / n:.10g}", f"time.end={T:g}",
-                        "stabilisation.shifting=3"], n=n, T_end=T, variant="shifting 3"))
+                        "stabilisation.density_reinit_interval=0"], n=n, T_end=T,
+                       variant="no density re-initialisation"))
     return out
 
 
@@ -104,11 +115,16 @@ def analyse(rs, figdir):
         drop = (1 - A0) - a[-1, 2]
         checks.append(check(f"spike descent below its start by t = {QUICK_T:g}", drop, QUICK_DROP,
                             ok=drop > QUICK_DROP and main[0].ok()))
+        h = mean_height(main[0])
+        checks.append(check(f"mean fluid height at t = {QUICK_T:g} (box filled)", h,
+                            QUICK_FILLED, ok=h > QUICK_FILLED))
     setup = ("Closed box [0, 1] x [0, 2] with no-slip walls, heavy fluid rho = 1.8 above "
              f"y = 1 - {A0:g} sin(2 pi x), light fluid rho = 1 below, g = 1 downwards, "
              f"nu = {NU:.4g} in both (Re = 420 with Vmax = sqrt(0.5 Ly g)), c0 = 10, background "
              "pressure 1, hydrostatic initial pressure through both layers, normalised Morris "
-             "viscous operator, no artificial viscosity, no tension clip. Bubble: the highest "
+             "viscous operator, no artificial viscosity, no tension clip, the density "
+             f"re-initialised from the kernel number density every {reinit_interval()} steps. "
+             "Bubble: the highest "
              "light particle; spike: the lowest heavy particle, at the HDF5 frames (every 0.5). "
              f"Linear growth rate sqrt(A k g + nu^2 k^4) - nu k^2 = {SIGMA:.3g}. Case file "
              f"`{CASE}`.")
@@ -126,19 +142,17 @@ def analyse(rs, figdir):
                 notes=["No published bubble or spike positions were at hand "
                        "(/work/shared/data/analytic-benchmarks.md), so the comparison is the "
                        "self-convergence of the three resolutions only."]
-                + [f"dx = 1/{r.meta['n']}: at the end the mean height of the fluid particles is "
-                   f"{mean_height(r):.3f} (the full box gives 1) with "
-                   f"{fmt(r.summary()['wall_corrections'])} wall corrections, while the volume sum "
-                   "m / rho stays at the box's area: the particles pile up at the floor and leave "
-                   "the top of the box empty, so the run is not a solution of the problem after "
-                   "the spike reaches the floor. Nothing in the Galerkin form (9) keeps particles "
-                   "apart (docs/formulation.md, Sec. 7); this is a limit of the model as run here."
-                   for r in main if mean_height(r) < 0.95]
-                + [f"With particle shifting (row 'shifting 3'): reached t = {r.reached():.4g}, exit "
-                   f"{r.summary()['exit_code']}" + (f" ({r.summary()['error']})"
-                                                     if r.summary()['exit_code'] else "")
-                   + f". Until then the shift keeps the box filled (mean height {mean_height(r):.3f} "
-                   "at its last frame) and the light fluid rises as it should, but the run does "
-                   "not get through: shifting alone is not the cure here." for r in rs
-                   if r.meta["variant"]],
+                + [f"The density is re-initialised from the particles' kernel number density every "
+                   f"{reinit_interval()} steps (Hu & Adams 2006; docs/formulation.md, Sec. 7): "
+                   + ", ".join(f"{fmt(r.summary().get('density_reinits', 0))} times at dx = "
+                               f"1/{r.meta['n']}" for r in main) + "."]
+                + [f"dx = 1/{r.meta['n']}{', ' + r.meta['variant'] if r.meta['variant'] else ''}: "
+                   f"at the end the mean height of the fluid particles is {mean_height(r):.3f} (the "
+                   f"full box gives 1) with {fmt(r.summary()['wall_corrections'])} wall "
+                   "corrections, while the volume sum m / rho stays near the box's area: the "
+                   "particles pile up at the floor at constant density and leave the top of the "
+                   "box empty, so the run is not a solution of the problem after the spike "
+                   "reaches the floor. Nothing in (8) and (10) ties the density to how the "
+                   "particles are packed; the re-initialisation does."
+                   for r in rs if mean_height(r) < 0.95],
                 ran=", ".join(f"dx = 1/{r.meta['n']} to t = {r.reached():g}" for r in main))

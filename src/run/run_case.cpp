@@ -46,6 +46,7 @@ SolverSettings solver_settings(const CaseSpec& spec) {
     s.density_diffusion = paper ? 0.0 : spec.stabilisation.density_diffusion;
     s.density_diffusion_interfaces = spec.stabilisation.density_diffusion_interfaces;
     s.shifting = paper ? 0.0 : spec.stabilisation.shifting;
+    s.density_reinit_interval = paper ? 0 : spec.stabilisation.density_reinit_interval;
     s.artificial_viscosity = paper ? 0.0 : spec.stabilisation.artificial_viscosity;
     s.reconstructed_viscosity = paper ? 0.0 : spec.stabilisation.reconstructed_viscosity;
     s.clip_tension = paper ? false : spec.stabilisation.tension_clip;
@@ -112,6 +113,7 @@ public:
                                                          solver_settings(spec_));
         auto& sim = *sim_;
         check_segment_probes(sim);
+        check_density_reinit(sim);
         sim.evaluate_rates();
         const Real dt0 = std::min(sim.stable_dt(), spec_.time.end_time);
         sum.particles = sim.particles().size();
@@ -298,6 +300,10 @@ public:
             sum.momentum.push_back(q.momentum[k]);
         sum.fallbacks = sim.fallback_total();
         sum.wall_corrections = sim.wall_corrections();
+        // Every interval-th step of the whole run, a restarted one included (the count in the
+        // Simulation starts again at a restore).
+        if (const int n = solver_settings(spec_).density_reinit_interval; n > 0)
+            sum.density_reinits = sim.steps() / n;
         sum.particles_lost = lost;
         sum.min_wall_distance = std::isfinite(min_wall_) ? min_wall_ / dx : 0.0;
         sum.neighbour_builds = sim.neighbour_builds();
@@ -707,6 +713,36 @@ private:
         ++csv_rows_;
     }
 
+    // The number-density re-initialisation lowers the density wherever the support is truncated:
+    // at the start every fluid particle must see a full lattice (fluid or wall) around it.
+    void check_density_reinit(Simulation<Dim, Kernel>& sim) const {
+        if (solver_settings(spec_).density_reinit_interval <= 0)
+            return;
+        const std::vector<Real> ratio = sim.number_density_ratio();
+        const auto& ps = sim.particles();
+        Index worst = -1;
+        for (Index i = 0; i < ps.size(); ++i)
+            if (ps.kind[i] == ParticleKind::Fluid &&
+                (worst < 0 || ratio[static_cast<std::size_t>(i)] <
+                                  ratio[static_cast<std::size_t>(worst)]))
+                worst = i;
+        const Real r = worst < 0 ? 1.0 : ratio[static_cast<std::size_t>(worst)];
+        if (r >= min_reinit_number_density)
+            return;
+        std::ostringstream at;
+        at << ps.position[worst].transpose();
+        throw CaseError(Diagnostic{
+            spec_.source_file, 0, "stabilisation.density_reinit_interval",
+            fmt::format("{}", spec_.stabilisation.density_reinit_interval),
+            fmt::format("the number-density re-initialisation needs fluid that fills its "
+                        "domain on the lattice (walls or periodic sides all round, no free "
+                        "surface, no jitter), but the fluid particle at ({}) sees {:.3f} of the "
+                        "lattice's kernel number density at the start; set it to 0",
+                        at.str(), r)});
+    }
+    // Below this the support is truncated: one missing lattice row already gives about 0.9.
+    static constexpr Real min_reinit_number_density = 0.99;
+
     // A wall-force face must lie along a wall surface (docs/case-files.md, [[probe.segment]]).
     void check_segment_probes(const Simulation<Dim, Kernel>& sim) const {
         std::vector<Diagnostic> bad;
@@ -852,6 +888,8 @@ private:
             "{}  smallest dt {:.3e} s\n",
             s.fallbacks, s.wall_corrections, s.particles_lost, s.particles_escaped,
             s.min_wall_distance, s.neighbour_builds, s.rejected_steps, s.min_dt);
+        if (s.density_reinits > 0)
+            fmt::print(out_, "  density re-initialisations {}\n", s.density_reinits);
         out_.flush();
     }
 
@@ -910,6 +948,7 @@ private:
         num("energy_scale", s.energy_scale);
         num("mls_fallbacks", static_cast<double>(s.fallbacks));
         num("wall_corrections", static_cast<double>(s.wall_corrections));
+        num("density_reinits", static_cast<double>(s.density_reinits));
         num("particles_lost", static_cast<double>(s.particles_lost));
         num("particles_escaped", static_cast<double>(s.particles_escaped));
         num("rejected_steps", static_cast<double>(s.rejected_steps));
@@ -1063,15 +1102,6 @@ CaseSpec restart_case(const std::filesystem::path& checkpoint,
 
 RunSummary run_case(const CaseSpec& spec, const RunOptions& options, std::ostream& out,
                     std::ostream& err) {
-    // Parsed and range-checked, but not implemented yet: refuse rather than ignore them.
-    std::vector<Diagnostic> unsupported;
-    if (spec.stabilisation.density_reinit_interval != 0)
-        unsupported.push_back(
-            {spec.source_file, 0, "stabilisation.density_reinit_interval",
-             fmt::format("{}", spec.stabilisation.density_reinit_interval),
-             "MLS density re-initialisation is not implemented yet; set it to 0"});
-    if (!unsupported.empty())
-        throw CaseError(unsupported);
     if (options.threads > 0)
         omp_set_num_threads(options.threads);
     if (spec.dimension == 2)

@@ -51,6 +51,7 @@ struct RunSummary {
     std::vector<double> momentum;
     std::int64_t fallbacks = 0;
     std::int64_t wall_corrections = 0;
+    std::int64_t density_reinits = 0; ///< number-density re-initialisations over the run
     std::int64_t particles_lost = 0;    ///< non-finite, or inside a wall
     std::int64_t particles_escaped = 0; ///< left the tank over the top of a wall
     std::int64_t rejected_steps = 0;

@@ -33,6 +33,7 @@
 #include "mlsph/physics/tait_eos.hpp"
 #include "mlsph/solver/solver_state.hpp"
 
+#include <array>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -76,6 +77,9 @@ struct SolverSettings {
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
     Real shifting = 0.0;              ///< A of the particle shifting; 0 = off
+    /// Every N steps the density is re-initialised from the particles' kernel number density
+    /// (reinit_density); 0 = off. For domains without a free surface.
+    int density_reinit_interval = 0;
     bool density_diffusion_interfaces = false; ///< across fluids, on the pressure
     Real cfl = 0.25, viscous_cfl = 0.125, force_cfl = 0.25;
     Real max_dt = 1.0;
@@ -235,6 +239,73 @@ public:
         return d;
     }
 
+    /// The kernel number density sum_j W_ij of fluid particle i (walls included: they continue
+    /// the lattice) over that of the regular lattice, sum_k W(|k| dx). 1 on the initial lattice
+    /// away from a free surface; below 1 where the support is truncated or the particles sparse.
+    /// Needs a table that holds every pair within the support (refreshed here if stale).
+    std::vector<Real> number_density_ratio() {
+        if (search_.needs_rebuild(ps_.position))
+            search_.build(ps_.position, table_);
+        const Real inv_lattice = 1.0 / lattice_number_density();
+        const Index n = ps_.size();
+        std::vector<Real> ratio(static_cast<std::size_t>(n), 0.0);
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i) {
+            if (ps_.kind[i] != ParticleKind::Fluid)
+                continue;
+            Real sigma = 0.0;
+            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                const Index j = table_.neighbors[p];
+                sigma += kernel_.value(domain_.displacement(ps_.position[i], ps_.position[j]).norm());
+            }
+            ratio[static_cast<std::size_t>(i)] = sigma * inv_lattice;
+        }
+        return ratio;
+    }
+
+    /// Hu & Adams (2006), "A multi-phase SPH method for macroscopic and mesoscopic flows",
+    /// J. Comput. Phys. 213, 844, eq. (4): rho_i = m_i sum_j W_ij, here over the lattice's sum
+    /// so that the initial lattice keeps its densities (m_i = rho_i dx^d). The continuity
+    /// equation (8) carries the density with the MLS divergence of the interpolated velocity,
+    /// while the particles move with (10): nothing ties the density to how the particles are
+    /// packed, and in a closed box they can pile up at constant density (docs/formulation.md,
+    /// Sec. 7). The number density is the particles' own: a crowded particle gets the higher
+    /// density, hence the pressure, that pushes its neighbours apart. Sharp at interfaces (each
+    /// particle keeps its own mass), but low wherever the support is truncated: for domains
+    /// without a free surface only (run_case refuses it otherwise).
+    void reinit_density() {
+        const std::vector<Real> ratio = number_density_ratio();
+        const Real cell = std::pow(s_.dx, Dim);
+        const Index n = ps_.size();
+#pragma omp parallel for schedule(static)
+        for (Index i = 0; i < n; ++i)
+            if (ps_.kind[i] == ParticleKind::Fluid)
+                ps_.density[i] =
+                    bounded_density(i, ps_.mass[i] / cell * ratio[static_cast<std::size_t>(i)]);
+        ++density_reinits_;
+    }
+    std::int64_t density_reinits() const { return density_reinits_; }
+
+    /// sum_k W(|k| dx) over the regular lattice, k integer (self included).
+    Real lattice_number_density() const {
+        const int m = static_cast<int>(std::ceil(kernel_.support_radius() / s_.dx));
+        Real sum = 0.0;
+        std::array<int, Dim> k;
+        k.fill(-m);
+        for (;;) {
+            Real r2 = 0.0;
+            for (int d = 0; d < Dim; ++d)
+                r2 += Real(k[d]) * Real(k[d]);
+            sum += kernel_.value(s_.dx * std::sqrt(r2));
+            int d = 0;
+            while (d < Dim && ++k[d] > m)
+                k[d++] = -m;
+            if (d == Dim)
+                break;
+        }
+        return sum;
+    }
+
     /// Evaluates every rate at the current state (fills acceleration, drho/dt, dx/dt) and the
     /// stable time step; called by step(), public for tests of the discrete operators.
     void evaluate_rates() {
@@ -330,6 +401,8 @@ public:
         enforce_walls();
         time_ += dt;
         ++steps_;
+        if (s_.density_reinit_interval > 0 && steps_ % s_.density_reinit_interval == 0)
+            reinit_density();
         min_dt_seen_ = std::min(min_dt_seen_, dt);
         check_state();
     }
@@ -1009,7 +1082,7 @@ private:
     Real time_ = 0.0, dt_ = 0.0, first_dt_ = 0.0;
     Real min_dt_seen_ = std::numeric_limits<Real>::infinity();
     std::int64_t steps_ = 0, evaluations_ = 0, wall_corrections_ = 0, fallback_total_ = 0;
-    std::int64_t rebuilds_since_sort_ = 0, rejected_ = 0;
+    std::int64_t rebuilds_since_sort_ = 0, rejected_ = 0, density_reinits_ = 0;
 };
 
 } // namespace mlsph

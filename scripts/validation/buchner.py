@@ -13,10 +13,11 @@ H, G, RHO = 0.6, 9.81, 1000.0
 TS = math.sqrt(G / H)          # t* = t sqrt(g/H)
 IMPACT = (2.0, 4.0)            # t* window of the first impact on the downstream wall
 TARGET_T, TARGET_P = 0.05, 0.20
-# Fast variant (H/dx = 15, to t* = 4): measured impact peak time error 3.5 % and value error
-# 29 % (this script, --quick). A sensor that reads nothing, or a blown-up wall pressure, is off
-# by 100 % or more; the limits are twice the measured values.
-QUICK_LIMIT_T, QUICK_LIMIT_P = 0.07, 0.58
+# Fast variant (H/dx = 15, to t* = 4): measured impact peak time error 5.8 % and value error
+# 12 % (this script, --quick; 3.5 % and 29 % before the case file turned particle shifting on).
+# A sensor that reads nothing, or a blown-up wall pressure, is off by 100 % or more; the limits
+# are twice the measured values.
+QUICK_LIMIT_T, QUICK_LIMIT_P = 0.12, 0.24
 
 
 def resolutions():
@@ -30,6 +31,8 @@ def runs():
         out.append(Run("buchner", f"n{n}", CASE, sets, n=n, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:
             out += variant_runs("buchner", f"n{n}", CASE, sets, n=n, T_end=T)
+            out.append(Run("buchner", f"n{n}-noshift", CASE, sets + ["stabilisation.shifting=0"],
+                           n=n, T_end=T, variant="W-full, no shifting"))
     return out
 
 
@@ -42,6 +45,20 @@ def peak(t, p):
     sel = (t >= IMPACT[0]) & (t <= IMPACT[1])
     k = np.argmax(np.where(sel, p, -np.inf))
     return float(t[k]), float(p[k])
+
+
+PLATEAU = (3.0, 5.0)  # t* window of the experiment's plateau after the first impact
+
+
+def plateau(t, p):
+    """The mean of p over the plateau window."""
+    sel = (t >= PLATEAU[0]) & (t <= PLATEAU[1])
+    return float(np.mean(p[sel])) if sel.any() else float("nan")
+
+
+def corrections_per_step(run):
+    s = run.summary()
+    return s["wall_corrections"] / max(s["steps"], 1)
 
 
 def errors(run, ref, column="p_P1"):
@@ -78,7 +95,8 @@ def analyse(rs, figdir):
         err[r.meta["n"]] = (et, ep)
         rows.append([fmt(r.meta["n"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
                      f"{r.reached() * TS:.2f}", fmt(ts, 4), fmt(te, 4), pct(et), fmt(ps, 3), fmt(pe, 3),
-                     pct(ep), run_status(s), wall_time(s)])
+                     pct(ep), f"{plateau(*signal(r)):.3f} / {plateau(ref['time'], ref['P1']):.3f}",
+                     fmt(corrections_per_step(r), 2), run_status(s), wall_time(s)])
     # The same face read by the wall-force sensor (P1_force, method = "wall_force"), where the
     # run has it: reported beside the documented rule, not instead of it.
     force_rows = []
@@ -89,7 +107,8 @@ def analyse(rs, figdir):
         force_rows.append([fmt(r.meta["n"]), fmt(ts, 4), pct(et), fmt(ps, 3), pct(ep)])
     ns = [r.meta["n"] for r in main]
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
-                            lambda r: [pct(e) for e in errors(r, ref)[:2]])
+                            lambda r: [pct(e) for e in errors(r, ref)[:2]]
+                            + [f"{plateau(*signal(r)):.3f}", fmt(corrections_per_step(r), 2)])
     p = plt()
     fig, ax = p.subplots(figsize=(8, 4.5))
     ax.plot(ref["time"], ref["P1"], "k.", ms=4, label="Buchner (2002), experiment")
@@ -118,7 +137,7 @@ def analyse(rs, figdir):
         checks += [check("peak time", et, TARGET_T), check("peak value", ep, TARGET_P)]
     setup = ("Water column H = 0.6 m tall, 2H wide, against the left wall of a tank 5.366 H long (walls "
              "left, right, bottom; free slip), rho0 = 1000 kg/m3, c0 = 34.3 m/s = 10 sqrt(2 g H), "
-             "default stabilised mode. Probe-averaging rule: P1 is the mean over a 3 cm segment of "
+             "default stabilised mode with particle shifting A = 1. Probe-averaging rule: P1 is the mean over a 3 cm segment of "
              "the downstream wall surface centred at y = 0.16 m ([[probe.segment]]: points at most "
              "dx/2 apart, each the Shepard kernel average of the fluid particles within the kernel "
              "support), written every 2 ms. Peak: the largest P1 in the impact window "
@@ -128,14 +147,20 @@ def analyse(rs, figdir):
     notes = ["The sensor's size is not in the reference file; the 3 cm segment is our choice, made "
              "before the comparison and not varied.",
              "The same averaging rule reads the hydrostatic pressure on the hydrostatic tank's wall "
-             "(section above, column 'wall sensor error'), so the low impact pressure here is not "
-             "the probe's. The wall push-out (docs/formulation.md, Sec. 6) corrected fluid "
-             "particles " + ", ".join(
-                 f"{r.summary()['wall_corrections'] / max(r.summary()['steps'], 1):.0f} times per step "
-                 f"at H/dx = {r.meta['n']}" for r in main)
-             + ": in this impact the extrapolated wall pressure does not hold the fluid off the "
-             "wall by itself, and the geometric push-out, which removes the normal velocity without "
-             "building pressure, takes part of the load. This is a limit of the wall model.",
+             "(section above, column 'wall sensor error').",
+             "The case runs with particle shifting (A = 1, as the headline case; docs/formulation.md, "
+             "Sec. 7). Without it (row 'W-full, no shifting') the layers of particles in the flow "
+             "spreading along the floor thin until they reach the wall push-out (Sec. 6), which "
+             "removes their normal velocity instead of the pressure: " + "; ".join(
+                 f"{corrections_per_step(r):.1f} corrections a step at H/dx = {r.meta['n']}"
+                 + (" without shifting" if "no shifting" in r.meta["variant"] else "")
+                 for r in sorted(rs, key=lambda r: r.meta["n"])
+                 if r.meta["variant"] in ("W-full", "W-full, no shifting"))
+             + ". The push-out then carries part of the wall's load: the mean P1 over the plateau "
+             "window is " + "; ".join(
+                 f"{plateau(*signal(r)):.3f} ({r.meta['variant']})" for r in rs
+                 if r.meta["n"] == ns[0] and r.meta["variant"] in ("W-full", "W-full, no shifting"))
+             + f" at H/dx = {ns[0]}, against {plateau(ref['time'], ref['P1']):.3f} measured.",
              "The wall-force sensor (table 'P1 from the wall load') reads the same face as the "
              "load the fluid puts on the wall particles behind it, the force of the fluid's "
              "momentum balance. In the impinging jet (cases/impingingjet.toml, "
@@ -150,7 +175,9 @@ def analyse(rs, figdir):
                 tables=[dict(title="Impact peak at P1",
                              columns=["H/dx", "fluid particles", "particles", "reached t*",
                                       "peak t* (sim)", "peak t* (exp)", "time error",
-                                      "peak p* (sim)", "peak p* (exp)", "value error", "run",
+                                      "peak p* (sim)", "peak p* (exp)", "value error",
+                                      f"mean p* over {PLATEAU[0]:g} <= t* <= {PLATEAU[1]:g} "
+                                      "(sim / exp)", "wall corrections per step", "run",
                                       "wall time [s]"], rows=rows),
                         dict(title="P1 from the wall load (wall-force sensor, same face)",
                              columns=["H/dx", "peak t* (sim)", "time error", "peak p* (sim)",
@@ -158,7 +185,9 @@ def analyse(rs, figdir):
                              rows=force_rows or [["none (runs without the P1_force sensor)",
                                                   "", "", "", ""]]),
                         dict(title=f"MLS variants at H/dx = {ns[0]}",
-                             columns=["variant", "H/dx", "time error", "value error", "run",
-                                      "wall time [s]"], rows=var_rows)],
+                             columns=["variant", "H/dx", "time error", "value error",
+                                      f"mean p* over {PLATEAU[0]:g} <= t* <= {PLATEAU[1]:g}",
+                                      "wall corrections per step", "run", "wall time [s]"],
+                             rows=var_rows)],
                 targets=targets, checks=checks, notes=notes,
                 ran=", ".join(f"H/dx = {r.meta['n']} to t* = {r.reached() * TS:.2f}" for r in main))

@@ -13,10 +13,10 @@ A, G = 1.0, 9.81
 T_SCALE = math.sqrt(2 * G / A)   # T = t sqrt(2 g / a)
 T_CMP = 3.0                      # compare up to T = 3 (the front reaches the far wall at T ~ 3.3)
 TARGET_KO = 0.05                 # mean relative front error against Koshizuka & Oka at a/dx = 50
-# Fast variant (a/dx = 12.5, to T = 3): measured 5.0 % against K&O (this script, --quick). A
-# broken pressure gradient or gravity moves the front by order one; the limit is twice the
-# measured value.
-QUICK_LIMIT_KO = 0.10
+# Fast variant (a/dx = 12.5, to T = 3): measured 5.5 % against K&O (this script, --quick; 5.0 %
+# before the case file turned particle shifting on). A broken pressure gradient or gravity moves
+# the front by order one; the limit is twice the measured value.
+QUICK_LIMIT_KO = 0.11
 
 
 def resolutions():
@@ -35,9 +35,11 @@ def runs():
                        [f"particles.spacing={dx:.10g}", f"time.end={T / T_SCALE:.6g}"],
                        adx=n, dx=dx, T_end=T, variant="W-full"))
         if k == 0 and not OPT.quick:  # the MLS variants at the coarsest resolution, cheap first
-            out += variant_runs("damfront", f"adx{n:g}", CASE,
-                                [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"],
-                                adx=n, dx=dx, T_end=T_CMP)
+            sets = [f"particles.spacing={dx:.10g}", f"time.end={T_CMP / T_SCALE:.6g}"]
+            out += variant_runs("damfront", f"adx{n:g}", CASE, sets, adx=n, dx=dx, T_end=T_CMP)
+            out.append(Run("damfront", f"adx{n:g}-noshift", CASE,
+                           sets + ["stabilisation.shifting=0"], adx=n, dx=dx, T_end=T_CMP,
+                           variant="W-full, no shifting"))
     return out
 
 
@@ -53,6 +55,20 @@ def errors(run, ref):
     sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] <= T[-1])
     zs = np.interp(ref["T"][sel], T, Z)
     return float(np.mean(np.abs(zs - ref["Z"][sel]) / ref["Z"][sel])), int(sel.sum())
+
+
+def corrections_per_step(run, T_end=T_CMP):
+    """Wall corrections per step up to T_end, from the CSV rows."""
+    c = run.csv()
+    k = int(np.searchsorted(c["time"] * T_SCALE, T_end, side="right")) - 1
+    return float(c["wall_corrections"][k]) / max(float(c["step"][k]), 1.0)
+
+
+def front_speed(T, Z, lo=1.5, hi=T_CMP):
+    """dZ/dT of a least-squares line through the front over lo <= T <= hi (Ritter's inviscid
+    shallow-water front: Z = 1 + sqrt(2) T, dZ/dT = sqrt(2))."""
+    sel = (T >= lo) & (T <= hi)
+    return float(np.polyfit(T[sel], Z[sel], 1)[0]) if sel.sum() >= 2 else float("nan")
 
 
 def analyse(rs, figdir):
@@ -132,12 +148,30 @@ def analyse(rs, figdir):
         notes.append(f"W and W_V (full derivative) fronts differ by at most {dz:.2e} a over T <= 3: "
                      "the weightings differ only through V_j = m_j / rho_j, which varies by the "
                      "weak compression (about 1 % at Mach 0.1).")
+    speeds = [f"a/dx = {r.meta['adx']:g}: {front_speed(*front(r)):.2f}" for r in main]
+    notes.append("Front speed dZ/dT over 1.5 <= T <= 3 (least-squares line): " + ", ".join(speeds)
+                 + f"; Koshizuka & Oka {front_speed(ko['T'], ko['Z']):.2f}, Martin & Moyce "
+                 f"{front_speed(mm['T'], mm['Z']):.2f}; Ritter's inviscid shallow-water front "
+                 f"sqrt(2) = {math.sqrt(2):.2f}. The computed front runs at the inviscid speed, the "
+                 "experimental ones below it: bottom friction and the turbulent nose of a real "
+                 "surge slow it, and neither is in this free-slip, inviscid model. The error "
+                 "grows with resolution as the computed front converges to the inviscid one.")
+    shifted = [r for r in rs if r.meta["variant"] in ("W-full", "W-full, no shifting")
+               and r.meta["adx"] == res[0]]
+    notes.append("The case runs with particle shifting (A = 1, docs/formulation.md, Sec. 7): "
+                 "without it the particle layers of the spreading flow thin until the wall push-out "
+                 "removes their normal velocity (" + "; ".join(
+                     f"{corrections_per_step(r):.1f} corrections a step to T = {T_CMP:g}, "
+                     f"{r.meta['variant']}" for r in shifted)
+                 + f", at a/dx = {res[0]:g}). The error against K&O is "
+                 + "; ".join(f"{pct(errors(r, ko)[0])} ({r.meta['variant']})" for r in shifted)
+                 + ".")
     notes.append("The experimental fronts start late: the gate is lifted in a finite time in both "
                  "experiments, while the computation releases the column at once. This is a "
                  "limit of the comparison, not fitted away (no time shift).")
     setup = (f"Column a x 2a, a = 1 m, against the left wall of a tank 4a long (walls left, right, "
              f"bottom; free slip), water rho0 = 1000 kg/m3, c0 = 62.6 m/s = 10 sqrt(2 g 2a), "
-             f"Wendland C2, h = 1.3 dx, default stabilised mode. Front: the largest x of a fluid "
+             f"Wendland C2, h = 1.3 dx, default stabilised mode with particle shifting A = 1. Front: the largest x of a fluid "
              f"particle inside the tank plus dx/2 (CSV column front_max_x_water), Z = front / a, "
              f"T = t sqrt(2g/a). Error: mean over the experimental points with 0 < T <= {T_CMP:g} "
              f"of |Z_sim(T) - Z_exp| / Z_exp, Z_sim linearly interpolated in T (the CSV rows are "

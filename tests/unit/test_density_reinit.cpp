@@ -151,3 +151,38 @@ TEST(DensityReinit, RestoredSimulationContinuesWithTheSameBits) {
     }
     omp_set_num_threads(omp_get_num_procs());
 }
+
+// The same in 3D: a periodic cube filled on the lattice keeps its density (the lattice sum runs
+// over the integer offsets in three dimensions).
+TEST(DensityReinit, The3DLatticeKeepsItsDensity) {
+    const std::string text = R"([case]
+name = "cube"
+dimension = 3
+[particles]
+spacing = 0.1
+[physics]
+gravity = [0.0, 0.0, 0.0]
+[[fluid]]
+name = "water"
+density = 1000.0
+sound_speed = 20.0
+hydrostatic = false
+  [[fluid.region]]
+  box = { min = [0.0, 0.0, 0.0], max = [1.0, 1.0, 1.0] }
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+periodic = [true, true, true]
+[time]
+end = 1.0
+)";
+    const CaseSpec spec = parse_case(text, "cube.toml");
+    SolverSettings s = test::spacing_settings(spec);
+    s.gravity = Vec<3>(0.0, 0.0, 0.0);
+    s.density_reinit_interval = 1;
+    Simulation<3, WendlandC2<3>> sim(build_scene<3>(spec), fluid_materials(spec), s);
+    const std::vector<Real> ratio = sim.number_density_ratio();
+    ASSERT_EQ(ratio.size(), 1000u);
+    for (std::size_t i = 0; i < ratio.size(); ++i)
+        ASSERT_NEAR(ratio[i], 1.0, 1e-12) << i;
+}

@@ -91,7 +91,7 @@ def write(path, figdir, cases):
          "finished run is reused while its case file and overrides are unchanged; `--force` "
          "reruns everything);",
          "- the machine was shared with other work while the runs ran (`nice -n 10`, "
-         f"{OPT.threads} OpenMP thread{'s' if OPT.threads != 1 else ''} per run, one run at a time): wall times are indicative only;",
+         f"{OPT.threads} OpenMP thread{'s' if OPT.threads != 1 else ''} per run; `scripts/validate` runs one at a time, but runs made beside it by hand, which it reuses, may have shared the cores): wall times are indicative only;",
          "- run it all with `scripts/validate`, a subset with `scripts/validate CASE ...`, the coarse "
          "and short variant with `scripts/validate --quick` (the fast ctests); the full variants are "
          "also ctests with the label `validation`: `ctest --preset validation` "

@@ -702,6 +702,8 @@ private:
 #pragma omp parallel for schedule(static)
         for (Index k = 0; k < nf; ++k) {
             const Index i = fluid_list_[static_cast<std::size_t>(k)];
+            if (k + 1 < nf) // the next row's, while this one is summed
+                prefetch_transposed_grad_N(fluid_list_[static_cast<std::size_t>(k) + 1]);
             VecD f = VecD::Zero(), xd = VecD::Zero(), gc = VecD::Zero();
             Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
             Real rate = 0.0; // Gershgorin bound of the dissipative terms' spectral radius, times m_i
@@ -967,6 +969,25 @@ private:
                    << (mls_.fallback[i] ? " (order-0 fallback)" : "") << ", dt " << dt_;
                 throw SimulationError(os.str());
             }
+        }
+    }
+
+    // Rates pass 2 reads grad N_i(x_j) of each pair of row i from row j: one cache line a pair,
+    // in an order the hardware prefetcher does not follow. Once grad N outgrows the 512-KB L2
+    // (1.3 MB at the headline case's 3418 particles, 3.7 MB at 1e4, 40 MB at 1e5) those loads
+    // wait on L3 or memory, and the loop's other work is too long for the core to run ahead to
+    // them; asking for a row's lines one row early hides most of the wait (docs/performance.md,
+    // "Speed: branch perf4").
+    void prefetch_transposed_grad_N(Index i) const {
+        for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+            const auto& line = mls_.dN[static_cast<std::size_t>(table_.transposed(p))];
+#if defined(__x86_64__) || defined(__i386__)
+            // GCC 12 deletes this loop when it holds nothing but __builtin_prefetch (measured:
+            // not one prefetch instruction left in the library); an asm statement it keeps.
+            asm volatile("prefetcht0 %0" : : "m"(line));
+#else
+            __builtin_prefetch(&line);
+#endif
         }
     }
 

@@ -249,6 +249,29 @@ TEST_P(StepAllocations, NoneInTheRunnersPerStepWork) {
     EXPECT_EQ(c.allocations, 0);
 }
 
+// The step-level corrections too: particle shifting and the number-density re-initialisation
+// (every 3 steps), in a closed box of sloshing water (no free surface, as the re-initialisation
+// needs).
+TEST_P(StepAllocations, NoneWithShiftingAndTheDensityReinitialisation) {
+    const test::BoxCase box{.name = "closed",
+                            .spacing = 0.05,
+                            .density = 1000.0,
+                            .sound_speed = 20.0,
+                            .region = {{0.0, 0.0}, {1.0, 1.0}},
+                            .region_keys = "  velocity = [1.0, 0.0]\n",
+                            .tank = test::Box2{{0.0, 0.0}, {1.0, 1.0}},
+                            .walls_keys = "sides = [\"left\", \"right\", \"bottom\", \"top\"]\n"};
+    const CaseSpec spec = parse_case(
+        box.toml() + "[stabilisation]\nshifting = 1.0\ndensity_reinit_interval = 3\n", "closed.toml");
+    ASSERT_EQ(solver_settings(spec).density_reinit_interval, 3);
+    const Counted c = count_step_allocations(spec, 60, 120, false);
+    std::printf("[ allocations ] %d threads, shifting and re-initialisation: %ld allocations (and "
+                "%ld by libgomp) in %lld steps with %lld neighbour builds\n",
+                GetParam(), c.allocations, c.runtime_allocations, static_cast<long long>(c.steps),
+                static_cast<long long>(c.builds));
+    EXPECT_EQ(c.allocations, 0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Threads, StepAllocations, ::testing::Values(1, 2),
                          [](const auto& info) { return std::to_string(info.param) + "threads"; });
 

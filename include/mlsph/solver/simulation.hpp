@@ -217,7 +217,7 @@ public:
             {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
                                         cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
                                         cap(stress_) + cap(grad_v_) + cap(reorder_done_) +
-                                        cap(stiff_) + cap(dissipation_rate_)},
+                                        cap(stiff_) + cap(dissipation_rate_) + cap(reinit_ratio_)},
             {"integrator copies", cap(x0_) + cap(v0_) + cap(acc0_) + cap(xdot0_) + cap(rho0_) +
                                       cap(drho0_)},
             {"neighbour search", search_.memory_bytes()},
@@ -244,11 +244,17 @@ public:
     /// away from a free surface; below 1 where the support is truncated or the particles sparse.
     /// Needs a table that holds every pair within the support (refreshed here if stale).
     std::vector<Real> number_density_ratio() {
+        std::vector<Real> ratio;
+        number_density_ratio(ratio);
+        return ratio;
+    }
+    /// The same into a kept buffer (no allocation once it has the size).
+    void number_density_ratio(std::vector<Real>& ratio) {
         if (search_.needs_rebuild(ps_.position))
             search_.build(ps_.position, table_);
         const Real inv_lattice = 1.0 / lattice_number_density();
         const Index n = ps_.size();
-        std::vector<Real> ratio(static_cast<std::size_t>(n), 0.0);
+        ratio.assign(static_cast<std::size_t>(n), 0.0);
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid)
@@ -260,7 +266,6 @@ public:
             }
             ratio[static_cast<std::size_t>(i)] = sigma * inv_lattice;
         }
-        return ratio;
     }
 
     /// Hu & Adams (2006), "A multi-phase SPH method for macroscopic and mesoscopic flows",
@@ -274,7 +279,8 @@ public:
     /// particle keeps its own mass), but low wherever the support is truncated: for domains
     /// without a free surface only (run_case refuses it otherwise).
     void reinit_density() {
-        const std::vector<Real> ratio = number_density_ratio();
+        std::vector<Real>& ratio = reinit_ratio_;
+        number_density_ratio(ratio);
         const Real cell = std::pow(s_.dx, Dim);
         const Index n = ps_.size();
 #pragma omp parallel for schedule(static)
@@ -1104,6 +1110,7 @@ private:
     Real min_dt_seen_ = std::numeric_limits<Real>::infinity();
     std::int64_t steps_ = 0, evaluations_ = 0, wall_corrections_ = 0, fallback_total_ = 0;
     std::int64_t rebuilds_since_sort_ = 0, rejected_ = 0, density_reinits_ = 0;
+    std::vector<Real> reinit_ratio_; // reinit_density's buffer, kept so the step does not allocate
 };
 
 } // namespace mlsph

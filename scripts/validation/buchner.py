@@ -3,8 +3,8 @@ import math
 
 import numpy as np
 
-from .common import (OPT, Run, check, fmt, pct, plt, read_reference, run_status, save_figure,
-                     target_below, variant_rows, variant_runs, wall_time)
+from .common import (OPT, Run, check, corrections_per_step, fmt, pct, plt, read_reference,
+                     run_status, save_figure, target_below, variant_rows, variant_runs, wall_time)
 
 TITLE = "Wall pressure at P1 (Buchner 2002, Marrone et al. 2011)"
 IMPLEMENTED = True
@@ -54,11 +54,6 @@ def plateau(t, p):
     """The mean of p over the plateau window."""
     sel = (t >= PLATEAU[0]) & (t <= PLATEAU[1])
     return float(np.mean(p[sel])) if sel.any() else float("nan")
-
-
-def corrections_per_step(run):
-    s = run.summary()
-    return s["wall_corrections"] / max(s["steps"], 1)
 
 
 def errors(run, ref, column="p_P1"):

@@ -242,6 +242,17 @@ def variant_runs(case, label, case_file, sets, **meta):
             for lab, w, d in variants()[1:]]
 
 
+def corrections_per_step(run, until=None):
+    """Wall corrections (the push-out, docs/formulation.md, Sec. 6) per step: over the whole run
+    from its summary, or up to the time `until` [s] from its CSV rows."""
+    if until is None:
+        s = run.summary()
+        return s["wall_corrections"] / max(s["steps"], 1)
+    c = run.csv()
+    k = int(np.searchsorted(c["time"], until, side="right")) - 1
+    return float(c["wall_corrections"][k]) / max(float(c["step"][k]), 1.0)
+
+
 def run_status(s):
     """The 'run' column of a table, from a run's summary: ok, or the exit code it stopped with."""
     return "ok" if s["exit_code"] == 0 else f"exit {s['exit_code']}"

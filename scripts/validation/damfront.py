@@ -3,8 +3,9 @@ import math
 
 import numpy as np
 
-from .common import (OPT, Run, check, fmt, observed_order, pct, plt, read_reference, run_status,
-                     save_figure, target_below, variant_rows, variant_runs, wall_time)
+from .common import (OPT, Run, check, corrections_per_step, fmt, observed_order, pct, plt,
+                     read_reference, run_status, save_figure, target_below, variant_rows,
+                     variant_runs, wall_time)
 
 TITLE = "Dam break surge front (Martin & Moyce 1952, Koshizuka & Oka 1996)"
 IMPLEMENTED = True
@@ -55,13 +56,6 @@ def errors(run, ref):
     sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] <= T[-1])
     zs = np.interp(ref["T"][sel], T, Z)
     return float(np.mean(np.abs(zs - ref["Z"][sel]) / ref["Z"][sel])), int(sel.sum())
-
-
-def corrections_per_step(run, T_end=T_CMP):
-    """Wall corrections per step up to T_end, from the CSV rows."""
-    c = run.csv()
-    k = int(np.searchsorted(c["time"] * T_SCALE, T_end, side="right")) - 1
-    return float(c["wall_corrections"][k]) / max(float(c["step"][k]), 1.0)
 
 
 def front_speed(T, Z, lo=1.5, hi=T_CMP):
@@ -152,8 +146,8 @@ def analyse(rs, figdir):
     notes.append("Front speed dZ/dT over 1.5 <= T <= 3 (least-squares line): " + ", ".join(speeds)
                  + f"; Koshizuka & Oka {front_speed(ko['T'], ko['Z']):.2f}, Martin & Moyce "
                  f"{front_speed(mm['T'], mm['Z']):.2f}; Ritter's inviscid shallow-water front "
-                 f"sqrt(2) = {math.sqrt(2):.2f}. The computed front runs at the inviscid speed, the "
-                 "experimental ones below it: bottom friction and the turbulent nose of a real "
+                 f"sqrt(2) = {math.sqrt(2):.2f}. The computed front runs close to the inviscid speed, "
+                 "the experimental ones below it: bottom friction and the turbulent nose of a real "
                  "surge slow it, and neither is in this free-slip, inviscid model. The error "
                  "grows with resolution as the computed front converges to the inviscid one.")
     shifted = [r for r in rs if r.meta["variant"] in ("W-full", "W-full, no shifting")
@@ -161,7 +155,7 @@ def analyse(rs, figdir):
     notes.append("The case runs with particle shifting (A = 1, docs/formulation.md, Sec. 7): "
                  "without it the particle layers of the spreading flow thin until the wall push-out "
                  "removes their normal velocity (" + "; ".join(
-                     f"{corrections_per_step(r):.1f} corrections a step to T = {T_CMP:g}, "
+                     f"{corrections_per_step(r, T_CMP / T_SCALE):.1f} corrections a step to T = {T_CMP:g}, "
                      f"{r.meta['variant']}" for r in shifted)
                  + f", at a/dx = {res[0]:g}). The error against K&O is "
                  + "; ".join(f"{pct(errors(r, ko)[0])} ({r.meta['variant']})" for r in shifted)

@@ -740,8 +740,9 @@ private:
                         "lattice's kernel number density at the start; set it to 0",
                         at.str(), r)});
     }
-    // A full support gives 1 up to round-off. The top row of a free surface sees 0.79 of it
-    // (Wendland C2, h = 1.3 dx; the row below 0.995), the jittered Taylor-Green start 0.92.
+    // A full support gives 1 up to round-off. A free surface's top row sees 0.79 of it and
+    // the row below 0.995 (Wendland C2, h = 1.3 dx: the figures test_density_reinit prints, its
+    // corners less), the jittered Taylor-Green start 0.92 (its refusal message).
     static constexpr Real min_reinit_number_density = 0.99;
 
     // A wall-force face must lie along a wall surface (docs/case-files.md, [[probe.segment]]).

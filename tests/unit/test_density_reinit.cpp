@@ -94,16 +94,26 @@ TEST(DensityReinit, AFreeSurfaceRowSeesATruncatedSupport) {
     Sim2 sim = make_sim(column, 1);
     const std::vector<Real> ratio = sim.number_density_ratio();
     const auto& ps = sim.particles();
-    Real top = 1.0, bottom_left = 0.0;
+    Real top = 1.0, top_middle = 1.0, below_top = 1.0, bottom_left = 0.0;
     for (Index i = 0; i < ps.size(); ++i) {
         if (ps.kind[i] != ParticleKind::Fluid)
             continue;
         const Real r = ratio[static_cast<std::size_t>(i)];
-        if (ps.position[i][1] > 0.6 - 0.05)
+        const Real x = ps.position[i][0], y = ps.position[i][1];
+        const bool middle = x > 0.1 && x < 0.3; // away from the corners
+        if (y > 0.6 - 0.05) {
             top = std::min(top, r);
-        if (ps.position[i][0] < 0.05 && ps.position[i][1] < 0.05)
+            if (middle)
+                top_middle = std::min(top_middle, r);
+        } else if (y > 0.6 - 0.1 && middle) { // the second row
+            below_top = std::min(below_top, r);
+        }
+        if (x < 0.05 && y < 0.05)
             bottom_left = r; // the corner: walls on two sides continue the lattice
     }
+    std::printf("[ reinit ] of the lattice's number density: top row %.3f (%.3f at its corner), "
+                "the row below %.3f\n",
+                top_middle, top, below_top);
     EXPECT_LT(top, 0.8);
     EXPECT_NEAR(bottom_left, 1.0, 1e-12);
 }

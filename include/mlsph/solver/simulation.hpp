@@ -33,10 +33,10 @@
 #include "mlsph/physics/tait_eos.hpp"
 #include "mlsph/solver/solver_state.hpp"
 
-#include <array>
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -128,6 +128,7 @@ public:
         for (const auto& f : fluids_)
             rho_floor_.push_back(f.eos.density(0.0));
         mls_.keep_kernel_values = s_.shifting > 0.0; // the shifting term's W of each pair
+        lattice_number_density_ = lattice_kernel_sum();
         initialise_state();
     }
 
@@ -252,7 +253,7 @@ public:
     void number_density_ratio(std::vector<Real>& ratio) {
         if (search_.needs_rebuild(ps_.position))
             search_.build(ps_.position, table_);
-        const Real inv_lattice = 1.0 / lattice_number_density();
+        const Real inv_lattice = 1.0 / lattice_number_density_;
         const Index n = ps_.size();
         ratio.assign(static_cast<std::size_t>(n), 0.0);
 #pragma omp parallel for schedule(static)
@@ -293,24 +294,7 @@ public:
     std::int64_t density_reinits() const { return density_reinits_; }
 
     /// sum_k W(|k| dx) over the regular lattice, k integer (self included).
-    Real lattice_number_density() const {
-        const int m = static_cast<int>(std::ceil(kernel_.support_radius() / s_.dx));
-        Real sum = 0.0;
-        std::array<int, Dim> k;
-        k.fill(-m);
-        for (;;) {
-            Real r2 = 0.0;
-            for (int d = 0; d < Dim; ++d)
-                r2 += Real(k[d]) * Real(k[d]);
-            sum += kernel_.value(s_.dx * std::sqrt(r2));
-            int d = 0;
-            while (d < Dim && ++k[d] > m)
-                k[d++] = -m;
-            if (d == Dim)
-                break;
-        }
-        return sum;
-    }
+    Real lattice_number_density() const { return lattice_number_density_; }
 
     /// Evaluates every rate at the current state (fills acceleration, drho/dt, dx/dt) and the
     /// stable time step; called by step(), public for tests of the discrete operators.
@@ -1051,6 +1035,26 @@ private:
         }
     }
 
+    // sum_k W(|k| dx) over the integer offsets k within the support, once at construction.
+    Real lattice_kernel_sum() const {
+        const int m = static_cast<int>(std::ceil(kernel_.support_radius() / s_.dx));
+        Real sum = 0.0;
+        std::array<int, Dim> k;
+        k.fill(-m);
+        for (;;) {
+            Real r2 = 0.0;
+            for (int d = 0; d < Dim; ++d)
+                r2 += Real(k[d]) * Real(k[d]);
+            sum += kernel_.value(s_.dx * std::sqrt(r2));
+            int d = 0;
+            while (d < Dim && ++k[d] > m)
+                k[d++] = -m;
+            if (d == Dim)
+                break;
+        }
+        return sum;
+    }
+
     // Rates pass 2 reads grad N_i(x_j) of each pair of row i from row j: one cache line a pair,
     // in an order the hardware prefetcher does not follow. Once grad N outgrows the 512-KB L2
     // (1.3 MB at the headline case's 3418 particles, 3.7 MB at 1e4, 40 MB at 1e5) those loads
@@ -1111,6 +1115,7 @@ private:
     std::int64_t steps_ = 0, evaluations_ = 0, wall_corrections_ = 0, fallback_total_ = 0;
     std::int64_t rebuilds_since_sort_ = 0, rejected_ = 0, density_reinits_ = 0;
     std::vector<Real> reinit_ratio_; // reinit_density's buffer, kept so the step does not allocate
+    Real lattice_number_density_ = 0.0; // sum_k W(|k| dx): fixed by the kernel and dx
 };
 
 } // namespace mlsph

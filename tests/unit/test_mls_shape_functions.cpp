@@ -449,3 +449,89 @@ TYPED_TEST(MlsTest, KernelValuesOnRequest) {
         EXPECT_GT(skin, 0);
     }
 }
+
+// (dW/dr)/r in the solver's 16-bit fixed point (KernelGradientStore): within half a unit of the
+// double value for every pair and every kernel (one unit at the support's edge, code 1), 0
+// exactly in the skin and only there, and the
+// same code for a pair and its transposed pair (the pairwise terms stay antisymmetric).
+TYPED_TEST(MlsTest, FixedPointKernelGradient) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 17);
+    auto check = [&](const auto& kernel) {
+        NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
+        NeighborTable t;
+        search.build(s.x, t);
+        const MlsSettings set{MlsWeighting::Classical, MlsDerivative::Full, 1e6};
+        MlsShapeFunctions<D, double, double> dbl;
+        MlsShapeFunctions<D, double, double, std::uint16_t, float> q16;
+        dbl.compute(kernel, s.x, s.volume, t, set);
+        q16.compute(kernel, s.x, s.volume, t, set);
+        const Real largest = -kernel.sample(0.0).dw_over_r; // these kernels: at r = 0
+        ASSERT_GT(q16.dwr_unit, largest / 65535.0);
+        ASSERT_LT(q16.dwr_unit, 1.002 * largest / 65535.0);
+        Index skin = 0;
+        for (Index i = 0; i < t.num_particles(); ++i)
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                ASSERT_EQ(dbl.dWr[p] == 0.0, q16.dWr[p] == 0) << "pair " << p;
+                // half a unit from rounding; up to one unit for code 1, which also holds the
+                // values below half a unit (at the support's edge) so that 0 stays the skin
+                const Real bound = (q16.dWr[p] == 1 ? 1.0 : 0.5) * q16.dwr_unit * (1.0 + 1e-9);
+                ASSERT_LE(std::abs(q16.kernel_gradient(p) - dbl.dWr[p]), bound)
+                    << "pair " << p << ": " << dbl.dWr[p] << ", code " << q16.dWr[p];
+                ASSERT_EQ(q16.dWr[p], q16.dWr[t.transposed(p)]);
+                skin += q16.dWr[p] == 0 ? 1 : 0;
+            }
+        EXPECT_GT(skin, 0);
+        // the shape functions themselves do not depend on how (dW/dr)/r is stored
+        for (PairIndex p = 0; p < t.num_pairs(); ++p)
+            ASSERT_EQ(dbl.dN[p], q16.dN[p]);
+    };
+    check(WendlandC2<D>(1.3 * s.dx));
+    check(CubicSpline<D>(1.3 * s.dx));
+    check(QuinticSpline<D>(1.0 * s.dx));
+}
+
+// The interpolation summed in the MLS pass equals sum_j N_j u_j over the kept N, with N not
+// kept: the particle velocity of (10) without 8 bytes a pair. Rows the predicate leaves out are
+// not written.
+TYPED_TEST(MlsTest, InterpolationInThePassWithoutKeepingN) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 18);
+    const WendlandC2<D> kernel(1.3 * s.dx);
+    NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    const Index n = t.num_particles();
+    std::vector<Vec<D>> u(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i)
+        for (int d = 0; d < D; ++d)
+            u[i][d] = linear_field<D>(s.x[i]) * (d + 1) + std::sin(7.0 * s.x[i][d]);
+    std::vector<Index> rows(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i)
+        rows[i] = i;
+    for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted}) {
+        const MlsSettings set{weighting, MlsDerivative::Full, 1e6};
+        using Mls = MlsShapeFunctions<D, double, double>;
+        Mls kept, lean;
+        kept.compute(kernel, s.x, s.volume, t, set);
+        lean.keep_values = false;
+        const Vec<D> untouched = Vec<D>::Constant(-7.0);
+        std::vector<Vec<D>> value(static_cast<std::size_t>(n), untouched);
+        auto even = [](Index i) { return i % 2 == 0; };
+        lean.compute_rows(kernel, s.x, s.volume, t, set, Domain<D>{}, rows,
+                          typename Mls::template Interpolation<decltype(even)>{u, value, even});
+        EXPECT_EQ(lean.N.capacity(), 0u);
+        for (Index i = 0; i < n; ++i) {
+            if (!even(i)) {
+                ASSERT_EQ(value[i], untouched);
+                continue;
+            }
+            Vec<D> sum = Vec<D>::Zero();
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p)
+                sum += kept.N[p] * u[t.neighbors[p]];
+            ASSERT_LE((value[i] - sum).norm(), 1e-14 * sum.norm()) << describe(set) << " row " << i;
+        }
+        for (PairIndex p = 0; p < t.num_pairs(); ++p)
+            ASSERT_EQ(kept.dN[p], lean.dN[p]);
+    }
+}

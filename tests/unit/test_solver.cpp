@@ -378,7 +378,7 @@ Real lattice_moment(bool odd_even = false) {
 // Taylor series of u); the MLS and normalised Morris operators tend to 1, plain Morris to the
 // lattice moment M (0.9627 here: -2.6 % from the lattice quadrature of the kernel's second
 // moment, -1.1 % from the 0.01 h^2 in the denominator). Measured (this test's output): orders
-// 1.953, 1.985, 1.985; Richardson limits 0.99996, 0.96268 (M = 0.96268), 0.999997. Asserted:
+// 1.953, 1.985, 1.985; Richardson limits 0.99996, 0.96287 (M = 0.96268), 0.999997. Asserted:
 // the order within 0.2 of 2, and the limit within 1e-3 (the next term, (k h)^4 at n = 32, is
 // 1e-4) of 1 or M.
 TEST(ViscousOperator, LaplacianOfAShearWaveOnALatticeIsSecondOrder) {
@@ -412,12 +412,14 @@ TEST(ViscousOperator, OddEvenModeOfTheLayersIsSeenOnlyByThePairwiseOperators) {
                     static_cast<int>(op), r, expected);
         if (op == ViscousOperator::Mls)
             EXPECT_LT(std::abs(r), 1e-9);
-        else // (dW/dr)/r is stored per pair in float (docs/performance.md: storage policy),
-             // rounded from double: each pair term is off by up to 2^-24 relative, so the sum
-             // matches the double lattice sum to about 1e-7 (it matched to 1e-9 while it was
-             // stored in double)
+        else // (dW/dr)/r is stored per pair in a 16-bit fixed point of its largest value
+             // (KernelGradientStore, docs/performance.md, "Memory"): each pair term is off by up
+             // to 1/131070 of the largest term, and the odd-even sum, whose terms alternate in
+             // sign, matches the double lattice sum to 4.4e-5 (Morris) and 1.6e-4 (normalised:
+             // its moment M is summed from the same codes) of it. It matched to 1e-7 with the
+             // float store and to 1e-9 with double (MLSPH_PAIR_DOUBLE, which this bound covers).
             EXPECT_NEAR(r, op == ViscousOperator::Morris ? expected : expected / M,
-                        1e-7 * expected);
+                        sizeof(KernelGradientStore) == 2 ? 2e-4 * expected : 1e-7 * expected);
     }
 }
 

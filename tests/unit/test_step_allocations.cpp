@@ -305,8 +305,9 @@ Account account_after_steps(const CaseSpec& spec, const SolverSettings& settings
         static_cast<double>(last_good.particles.memory_bytes() +
                             last_good.rebuild_reference.capacity() * sizeof(Vec2d));
     const int threads = omp_get_max_threads();
-    // offsets (8 a particle), fallback flags (1), the room of the in-place build
-    a.pair_limit = pairs * per_pair * 1.05 + n * 9.0 + 256.0 * 4 * threads + 64.0;
+    // offsets (8 a particle), fallback flags (1), the room of every pair array (4 % and 256
+    // pairs, NeighborTable's pair_room) and of the in-place build (256 pairs a thread)
+    a.pair_limit = pairs * per_pair * 1.05 + n * 9.0 + 256.0 * (per_pair + 4.0 * threads) + 64.0;
     a.pair_floor = pairs * per_pair;
     a.fixed = (total - a.pair_arrays + last_good_bytes) / n;
     std::printf("[ memory ] %.1f pairs a particle, %zu bytes a pair; %.1f bytes a particle here, "
@@ -317,33 +318,36 @@ Account account_after_steps(const CaseSpec& spec, const SolverSettings& settings
     return a;
 }
 
+// Neighbour index, transposed slot, grad N and (dW/dr)/r (16-bit fixed point); N is not kept by
+// the solver (the motion of (10) is summed in the MLS pass).
 constexpr std::size_t per_pair = sizeof(Index) + sizeof(NeighborTable::Slot) +
-                                 3 * sizeof(ShapeReal) + sizeof(KernelPairReal);
-static_assert(per_pair == (sizeof(ShapeReal) == 4 ? 22 : 34) + (sizeof(KernelPairReal) - 4));
+                                 2 * sizeof(ShapeReal) + sizeof(KernelGradientStore);
+static_assert(per_pair == (sizeof(ShapeReal) == 4 ? 16 : 24) + (sizeof(KernelGradientStore) - 2));
 
 } // namespace
 
 // The memory a run holds, from its data layout (docs/performance.md, "Memory"): the per-pair
-// arrays cost sizeof-many bytes a pair (neighbour index, transposed slot, N, (dW/dr)/r, grad N)
-// and Simulation::memory_account() holds no more than that plus the build's room (4 % + 256 a
-// thread); the per-particle arrays are counted once (no second copy of the particles: the cell
-// sort permutes in place). Budget at 25 pairs a particle (2D, h = 1.3 dx, skin 0.1 of the
-// support: the 1e6-particle dam break has 24.8): at most 1300 bytes a particle with N and grad N
-// in double, at most 1 KiB with MLSPH_PAIR_FLOAT; the runner's last-good copy of the state
-// included. The budget is that of the default stabilisation (no particle shifting).
+// arrays cost sizeof-many bytes a pair (neighbour index, transposed slot, grad N, (dW/dr)/r) and
+// Simulation::memory_account() holds no more than that plus their room (4 % + 256); the
+// per-particle arrays are counted once (no second copy of the particles: the cell sort permutes
+// in place). Budget at 25 pairs a particle (2D, h = 1.3 dx, skin 0.1 of the support: the
+// 1e6-particle dam break has 24.8): at most 1 KiB a particle (issue 5's target), the runner's
+// last-good copy of the state included. The budget is that of the default stabilisation (no
+// particle shifting) in an inviscid scene.
 TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
     const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
     ASSERT_EQ(solver_settings(spec).shifting, 0.0);
     const Account a = account_after_steps(spec, solver_settings(spec), per_pair);
     EXPECT_LE(a.pair_arrays, a.pair_limit);
     EXPECT_GE(a.pair_arrays, a.pair_floor);
-    EXPECT_LE(a.fixed, 440.0); // 415 at 1e6 particles; a small scene has more capacity slack
-    EXPECT_LE(a.fixed + 25.0 * per_pair + 9.0, sizeof(ShapeReal) == 4 ? 1024.0 : 1300.0);
+    EXPECT_LE(a.fixed, 392.0); // 378 at 1e6 particles; a small scene has more capacity slack
+    EXPECT_LE(a.fixed + 25.0 * per_pair + 9.0, 1024.0);
 }
 
-// Particle shifting keeps W of every pair too (the MLS pass's value, read by the shifting term):
-// 4 bytes a pair more (KernelPairReal) in the scenes that use it (about 100 a particle at 25
-// pairs, above the budget of the default layout), none in the others.
+// Particle shifting keeps W of every pair too (the MLS pass's value, read by the shifting term)
+// and grad C of every particle: 4 bytes a pair (KernelPairReal) and 16 a particle more in the
+// scenes that use it (about 1060 a particle at 25 pairs, above the 1-KiB budget of the default),
+// none in the others.
 TEST(MemoryAccount, ShiftingKeepsTheKernelValueOfEveryPair) {
     const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
     SolverSettings settings = solver_settings(spec);
@@ -351,5 +355,5 @@ TEST(MemoryAccount, ShiftingKeepsTheKernelValueOfEveryPair) {
     const Account a = account_after_steps(spec, settings, per_pair + sizeof(KernelPairReal));
     EXPECT_LE(a.pair_arrays, a.pair_limit);
     EXPECT_GE(a.pair_arrays, a.pair_floor);
-    EXPECT_LE(a.fixed, 440.0);
+    EXPECT_LE(a.fixed, 392.0 + 16.0);
 }

@@ -12,17 +12,23 @@ using Index =
 using PairIndex = std::int64_t;
 /// Storage of the solver's per-pair shape-function data, computed in double either way
 /// (docs/performance.md measures both; MlsShapeFunctions itself defaults to double):
-///  - KernelPairReal: (dW/dr)/r, float unless built with MLSPH_PAIR_DOUBLE (CMake option). It
-///    enters only the pairwise viscosity and diffusion, which stay exactly antisymmetric in
-///    float (the same double rounds to the same float);
+///  - KernelGradientStore: (dW/dr)/r, a 16-bit fixed point of the kernel's largest |(dW/dr)/r|
+///    (absolute error at most 1/131070 of it, 2 bytes a pair) unless built with
+///    MLSPH_PAIR_DOUBLE (CMake option). It enters only the pairwise viscosities, the density
+///    diffusion and the shifting gradient, which stay exactly antisymmetric (a pair and its
+///    transposed pair round the same double to the same code);
+///  - KernelPairReal: W of each pair (particle shifting only), float unless built with
+///    MLSPH_PAIR_DOUBLE;
 ///  - ShapeReal: N and grad N, double unless built with MLSPH_PAIR_FLOAT. In float, sum_j N_j = 1
 ///    holds only to about 2e-8 (a uniform stream moves at 1 + 2e-8 of its speed) and the
 ///    internal forces of (9) cancel only to about 1e-9 of their scale instead of double
 ///    round-off, so double is the default.
 #ifdef MLSPH_PAIR_DOUBLE
 using KernelPairReal = double;
+using KernelGradientStore = double;
 #else
 using KernelPairReal = float;
+using KernelGradientStore = std::uint16_t;
 #endif
 #ifdef MLSPH_PAIR_FLOAT
 using ShapeReal = float;

@@ -24,6 +24,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 namespace mlsph {
@@ -38,10 +41,12 @@ struct MlsSettings {
     int min_nodes = 0;
 };
 
-/// Per-pair storage: N, grad N and (dW/dr)/r are computed in double and stored as Store (N),
-/// GradStore (grad N) and DwStore ((dW/dr)/r); double by default, the solver picks ShapeReal and
-/// KernelPairReal (core/types.hpp).
-template <int Dim, class Store = double, class GradStore = Store, class DwStore = Store>
+/// Per-pair storage: N, grad N, (dW/dr)/r and W are computed in double and stored as Store (N),
+/// GradStore (grad N), DwStore ((dW/dr)/r) and WStore (W); double by default, the solver picks
+/// ShapeReal, KernelGradientStore and KernelPairReal (core/types.hpp). An integral DwStore is a
+/// fixed point of the kernel's largest |(dW/dr)/r| (kernel_gradient() decodes it).
+template <int Dim, class Store = double, class GradStore = Store, class DwStore = Store,
+          class WStore = DwStore>
 class MlsShapeFunctions {
 public:
     static constexpr int basis_size = Dim + 1;
@@ -59,23 +64,60 @@ public:
     /// ABI of a 32-byte vector return differs with and without AVX) in builds without AVX.
     static void load_lanes(Lanes& v, const Real* p) { __builtin_memcpy(&v, p, sizeof v); }
 
-    std::vector<Store> N;               ///< N_j(x_i) for pair p = (i, j)
+    /// N_j(x_i) for pair p = (i, j), kept only with keep_values (empty otherwise: the solver
+    /// needs N only in the interpolation of eq. (10), which it takes in the same pass).
+    std::vector<Store> N;
+    bool keep_values = true;
     std::vector<VecS> dN;               ///< grad N_j(x_i) for pair p = (i, j)
-    /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin: the
-    /// solver's pairwise terms reuse it instead of evaluating the kernel again.
+    /// (dW/dr)/r of the kernel (unweighted) for pair p, 0 exactly for a pair in the skin (and
+    /// only there): the solver's pairwise terms reuse it instead of evaluating the kernel again.
+    /// Read it through kernel_gradient(p).
     std::vector<DwStore> dWr;
     /// W of the kernel (unweighted) for pair p, kept only with keep_kernel_values (empty
     /// otherwise: 4 or 8 bytes a pair that only the solver's particle shifting reads).
-    std::vector<DwStore> W;
+    std::vector<WStore> W;
     bool keep_kernel_values = false;
     std::vector<std::uint8_t> fallback; ///< per point: 1 if the order-0 fallback was used
     Index fallback_count = 0;
 
+private:
+    Real dwr_inv_unit_ = 0.0;
+
+public:
     /// Bytes held (capacities) by the arrays.
     std::size_t memory_bytes() const {
         return N.capacity() * sizeof(Store) + dN.capacity() * sizeof(VecS) +
-               (dWr.capacity() + W.capacity()) * sizeof(DwStore) + fallback.capacity();
+               dWr.capacity() * sizeof(DwStore) + W.capacity() * sizeof(WStore) +
+               fallback.capacity();
     }
+
+    static constexpr bool fixed_point_gradient = std::is_integral_v<DwStore>;
+    /// The fixed point's unit: the largest |(dW/dr)/r| of the kernel over its support, sampled
+    /// at the first compute, over the largest code (a code is at least 1 inside the support, so
+    /// that 0 still means the skin). Zero for a floating-point DwStore.
+    Real dwr_unit = 0.0;
+    /// (dW/dr)/r of pair p in double.
+    Real kernel_gradient(PairIndex p) const {
+        const DwStore v = dWr[static_cast<std::size_t>(p)];
+        if constexpr (fixed_point_gradient)
+            return -static_cast<Real>(v) * dwr_unit;
+        else
+            return static_cast<Real>(v);
+    }
+
+    /// No interpolation in the pass (the default of compute and compute_rows).
+    struct NoInterpolation {};
+
+    /// An MLS interpolation summed in the pass that computes N, so that N need not be kept
+    /// (docs/performance.md, "Memory"): for every row i with at(i), value[i] = sum_j N_j(x_i) u[j],
+    /// with N rounded to Store first (as evaluate_point sums it). Rows with !at(i) are left as
+    /// they were.
+    template <class Rows>
+    struct Interpolation {
+        const std::vector<VecD>& u;
+        std::vector<VecD>& value;
+        Rows at;
+    };
 
     /// Evaluates N and grad N at every particle position x_i for every pair of the table.
     /// With `active`, rows i with active[i] == 0 are skipped (left as they were): work that a
@@ -87,6 +129,7 @@ public:
                  const std::vector<std::uint8_t>* active = nullptr) {
         const Index n = table.num_particles();
         size_for(table);
+        set_gradient_unit(kernel);
         Index count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
         for (Index i = 0; i < n; ++i)
@@ -99,61 +142,108 @@ public:
     /// mask, so that the threads share the rows that cost work evenly: with a mask a static
     /// split of all particles gives one thread the cheap rows of idle walls
     /// (docs/performance.md, optimisation log).
-    template <class Kernel>
+    template <class Kernel, class Interp = NoInterpolation>
     void compute_rows(const Kernel& kernel, const std::vector<VecD>& x,
                       const std::vector<Real>& volume, const NeighborTable& table,
                       const MlsSettings& settings, const Domain<Dim>& domain,
-                      const std::vector<Index>& rows) {
+                      const std::vector<Index>& rows, const Interp& interp = {}) {
         size_for(table);
+        set_gradient_unit(kernel);
         const Index m = static_cast<Index>(rows.size());
         Index count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
         for (Index k = 0; k < m; ++k)
             count += compute_row(kernel, x, volume, table, settings, domain,
-                                 rows[static_cast<std::size_t>(k)])
+                                 rows[static_cast<std::size_t>(k)], interp)
                          ? 0
                          : 1;
         fallback_count = count;
     }
 
-    /// Pair arrays sized for the table (capacity kept: no allocation once the run is going);
+    /// The fixed point's unit of (dW/dr)/r (once: the kernel does not change). The kernel must
+    /// be monotone, dW/dr <= 0, which the sampling checks.
+    template <class Kernel>
+    void set_gradient_unit(const Kernel& kernel) {
+        if constexpr (fixed_point_gradient) {
+            if (dwr_unit > 0.0)
+                return;
+            constexpr int samples = 4096;
+            Real largest = 0.0;
+            for (int k = 0; k <= samples; ++k) {
+                const Real dwr = kernel.sample(kernel.support_radius() * k / samples).dw_over_r;
+                if (dwr > 0.0)
+                    throw std::logic_error("MlsShapeFunctions: the fixed-point (dW/dr)/r needs "
+                                           "a kernel with dW/dr <= 0");
+                largest = std::max(largest, -dwr);
+            }
+            // 0.1 % above the sampled largest: the maximum may lie between two samples
+            dwr_unit = 1.001 * largest / static_cast<Real>(std::numeric_limits<DwStore>::max());
+            dwr_inv_unit_ = 1.0 / dwr_unit;
+        }
+    }
+
+    /// Pair arrays sized for the table (capacity kept, room for 4 % more pairs: no allocation
+    /// once the run is going);
     /// no row flagged as a fallback yet.
     void size_for(const NeighborTable& table) {
-        N.resize(static_cast<std::size_t>(table.num_pairs()));
-        dN.resize(static_cast<std::size_t>(table.num_pairs()));
-        dWr.resize(static_cast<std::size_t>(table.num_pairs()));
+        const auto pairs = static_cast<std::size_t>(table.num_pairs());
+        if (keep_values)
+            resize_pairs(N, pairs);
+        resize_pairs(dN, pairs);
+        resize_pairs(dWr, pairs);
         if (keep_kernel_values)
-            W.resize(static_cast<std::size_t>(table.num_pairs()));
+            resize_pairs(W, pairs);
         fallback.assign(static_cast<std::size_t>(table.num_particles()), 0);
     }
 
     /// One particle's row: N_j(x_i), grad N_j(x_i) for the pairs of row i. False on fallback.
-    template <class Kernel>
+    template <class Kernel, class Interp = NoInterpolation>
     bool compute_row(const Kernel& kernel, const std::vector<VecD>& x,
                      const std::vector<Real>& volume, const NeighborTable& table,
-                     const MlsSettings& settings, const Domain<Dim>& domain, Index i) {
+                     const MlsSettings& settings, const Domain<Dim>& domain, Index i,
+                     const Interp& interp = {}) {
         const PairIndex b = table.begin(i);
         const Index* nb = table.neighbors.data() + b;
-        const bool ok = evaluate_point(
-            kernel, settings, table.row_size(i),
-            [&](Index k) { return domain.displacement(x[i], x[nb[k]]); },
-            [&](Index k) { return volume[nb[k]]; }, N.data() + b, dN.data() + b, dWr.data() + b,
-            keep_kernel_values ? W.data() + b : nullptr);
+        auto r_of = [&](Index k) { return domain.displacement(x[i], x[nb[k]]); };
+        auto v_of = [&](Index k) { return volume[nb[k]]; };
+        Store* N_out = keep_values ? N.data() + b : nullptr;
+        DwStore* dwr_out = dWr.data() + b;
+        WStore* w_out = keep_kernel_values ? W.data() + b : nullptr;
+        bool ok;
+        if constexpr (std::is_same_v<Interp, NoInterpolation>) {
+            ok = evaluate_point(kernel, settings, table.row_size(i), r_of, v_of, N_out,
+                                dN.data() + b, dwr_out, w_out, nullptr, nullptr, dwr_inv_unit_);
+        } else if (interp.at(i)) {
+            const std::vector<VecD>& u = interp.u;
+            ok = evaluate_point(
+                kernel, settings, table.row_size(i), r_of, v_of, N_out, dN.data() + b, dwr_out,
+                w_out, [&](Index k) -> const VecD& { return u[nb[k]]; },
+                &interp.value[static_cast<std::size_t>(i)], dwr_inv_unit_);
+        } else {
+            ok = evaluate_point(kernel, settings, table.row_size(i), r_of, v_of, N_out,
+                                dN.data() + b, dwr_out, w_out, nullptr, nullptr, dwr_inv_unit_);
+        }
         fallback[static_cast<std::size_t>(i)] = ok ? 0 : 1;
         return ok;
     }
 
     /// Shape functions at an arbitrary point x of `count` nodes: r(k) = x - x_node(k) and
-    /// v(k) = V_node(k). Writes N_k(x) to N_out[k] and grad N_k(x) to dN_out[k]; returns false
-    /// if the order-0 fallback was used. The nodes must include every node whose support
-    /// covers x (else the reproducing identities do not hold). With dwr_out, (dW/dr)/r of the
-    /// unweighted kernel is written there too, with w_out W of the unweighted kernel.
-    /// The outputs may be float or double (computed in double either way).
+    /// v(k) = V_node(k). Writes N_k(x) to N_out[k] (unless N_out is null) and grad N_k(x) to
+    /// dN_out[k]; returns false if the order-0 fallback was used. The nodes must include every
+    /// node whose support covers x (else the reproducing identities do not hold). With dwr_out,
+    /// (dW/dr)/r of the unweighted kernel is written there too, with w_out W of the unweighted
+    /// kernel. With u_of, *u_out = sum_k N_k(x) u_of(k), N rounded to NT first, summed in the
+    /// order of the nodes. The outputs may be float or double (computed in double either way);
+    /// an integral DWT stores -(dW/dr)/r times dwr_inv_unit, rounded, at least 1 inside the
+    /// support.
     template <class Kernel, class DisplacementFn, class VolumeFn, class NT, class DNT,
-              class DWT = Real>
+              class DWT = Real, class WT = DWT, class FieldFn = std::nullptr_t>
     static bool evaluate_point(const Kernel& kernel, const MlsSettings& settings, Index count,
                                DisplacementFn&& r_of, VolumeFn&& v_of, NT* N_out, DNT* dN_out,
-                               DWT* dwr_out = nullptr, DWT* w_out = nullptr) {
+                               DWT* dwr_out = nullptr, WT* w_out = nullptr,
+                               FieldFn&& u_of = nullptr, VecD* u_out = nullptr,
+                               Real dwr_inv_unit = 0.0) {
+        constexpr bool interpolate = !std::is_same_v<std::decay_t<FieldFn>, std::nullptr_t>;
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;
@@ -228,12 +318,22 @@ public:
             const Index b0 = blk * cached;
             const Index m = fill(b0);
             const Index mp = (m + L - 1) / L * L;
-            if (dwr_out)
-                for (Index k = 0; k < m; ++k)
-                    dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
+            if (dwr_out) {
+                if constexpr (std::is_integral_v<DWT>) {
+                    constexpr std::int32_t top = std::numeric_limits<DWT>::max();
+                    for (Index k = 0; k < m; ++k) { // dws <= 0 (a monotone kernel): round half up
+                        const auto c = static_cast<std::int32_t>(-dws[k] * dwr_inv_unit + 0.5);
+                        const std::int32_t code = std::min(top, std::max(std::int32_t(1), c));
+                        dwr_out[b0 + k] = static_cast<DWT>(dws[k] == 0.0 ? 0 : code);
+                    }
+                } else {
+                    for (Index k = 0; k < m; ++k)
+                        dwr_out[b0 + k] = static_cast<DWT>(dws[k]);
+                }
+            }
             if (w_out)
                 for (Index k = 0; k < m; ++k)
-                    w_out[b0 + k] = static_cast<DWT>(kws[k]);
+                    w_out[b0 + k] = static_cast<WT>(kws[k]);
             // A pair in the skin (beyond the support) has w = grad w = 0 and adds exact zeros:
             // no branch, which the skin pairs, scattered through the row, would mispredict.
             for (Index k = 0; k < m; ++k)
@@ -326,9 +426,12 @@ public:
 
         if (!ok && !weighted) { // no weight at all: cannot happen with the self pair and V > 0
             for (Index k = 0; k < count; ++k) {
-                N_out[k] = 0;
+                if (N_out)
+                    N_out[k] = 0;
                 dN_out[k].setZero();
             }
+            if constexpr (interpolate)
+                u_out->setZero();
             return false;
         }
         // Pass 2, the outputs, block by block from the buffers (the first block is there from
@@ -340,6 +443,8 @@ public:
         // loop (measured: a fifth of the MLS time on one instruction).
         Real a[basis_size] = {};
         Real G[Dim][basis_size] = {}; // row d: g_d^T
+        alignas(64) Real ns[room];    // N of the block
+        VecD u_sum = VecD::Zero();
         const Real inv_S = 1.0 / S;
         if (ok) {
             for (int c = 0; c < basis_size; ++c)
@@ -362,36 +467,42 @@ public:
         for (Index blk = 0; blk < nblocks; ++blk) {
             const Index b0 = blk * cached;
             const Index m = blk == 0 ? std::min(cached, count) : fill(b0);
-            NT* Nb = N_out + b0;
             DNT* dNb = dN_out + b0;
             if (!ok) {
                 for (Index k = 0; k < m; ++k) {
                     const Real w = ws[k];
-                    Nb[k] = static_cast<NT>(w * inv_S);
+                    ns[k] = w * inv_S;
                     for (int d = 0; d < Dim; ++d)
                         dNb[k][d] = static_cast<typename DNT::Scalar>(
                             gs[d][k] * inv_S - (w * inv_S * inv_S) * dS[d]);
                 }
-                continue;
-            }
-            for (Index k = 0; k < m; ++k) { // element-wise: vectorised
-                const Real w = ws[k];
-                Real ap = a[0];
-                for (int d = 0; d < Dim; ++d)
-                    ap += a[1 + d] * us[d][k]; // us[d] = p_{1+d} = -r_d / h
-                for (int e = 0; e < Dim; ++e) {
-                    Real gp = G[e][0];
+            } else {
+                for (Index k = 0; k < m; ++k) { // element-wise: vectorised
+                    const Real w = ws[k];
+                    Real ap = a[0];
                     for (int d = 0; d < Dim; ++d)
-                        gp += G[e][1 + d] * us[d][k];
-                    dNb[k][e] =
-                        static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k] : w * gp);
+                        ap += a[1 + d] * us[d][k]; // us[d] = p_{1+d} = -r_d / h
+                    for (int e = 0; e < Dim; ++e) {
+                        Real gp = G[e][0];
+                        for (int d = 0; d < Dim; ++d)
+                            gp += G[e][1 + d] * us[d][k];
+                        dNb[k][e] = static_cast<typename DNT::Scalar>(full ? w * gp + ap * gs[e][k]
+                                                                           : w * gp);
+                    }
+                    ns[k] = w * ap;
                 }
-                Nb[k] = static_cast<NT>(w * ap);
             }
+            if (N_out)
+                for (Index k = 0; k < m; ++k)
+                    N_out[b0 + k] = static_cast<NT>(ns[k]);
+            if constexpr (interpolate)
+                for (Index k = 0; k < m; ++k) // in the order of the nodes
+                    u_sum += Real(static_cast<NT>(ns[k])) * u_of(b0 + k);
         }
+        if constexpr (interpolate)
+            *u_out = u_sum;
         return ok;
     }
-
 };
 
 } // namespace mlsph

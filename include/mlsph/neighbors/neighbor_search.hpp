@@ -100,7 +100,7 @@ public:
                                     std::to_string(NeighborTable::max_row_size));
         if (static_cast<std::int64_t>(t.neighbors.size()) != total)
             throw std::logic_error("NeighborSearch: pair count mismatch");
-        t.transpose_slot.resize(static_cast<std::size_t>(total));
+        resize_pairs(t.transpose_slot, static_cast<std::size_t>(total));
 
         // Pass 3: the transposed pair of every pair (the relation is symmetric: the squared
         // distance of (i, j) and (j, i) is computed from exactly negated displacements), as its
@@ -266,6 +266,8 @@ private:
                 room_[static_cast<std::size_t>(k)] +
                 last_thread_pairs_[static_cast<std::size_t>(k)] +
                 last_thread_pairs_[static_cast<std::size_t>(k)] / 25 + 256;
+        if (room_[static_cast<std::size_t>(team)] > t.neighbors.capacity()) // not a doubling
+            t.neighbors.reserve(room_[static_cast<std::size_t>(team)]);
         t.neighbors.resize(room_[static_cast<std::size_t>(team)]);
         bool full = false;
         int got = team;
@@ -363,8 +365,16 @@ private:
         for (int k = 0; k < got; ++k)
             room += last_thread_pairs_[static_cast<std::size_t>(k)] +
                     last_thread_pairs_[static_cast<std::size_t>(k)] / 25 + 256;
-        if (t.neighbors.capacity() < room)
+        if (t.neighbors.capacity() < room) {
             t.neighbors.reserve(room);
+        } else if (t.neighbors.capacity() > room + room / 8) {
+            // Thread 0 grew the table by push_back, doubling (up to twice the pairs at the first
+            // build): back to the room, at the price of one transient copy of the pairs.
+            std::vector<Index> fit;
+            fit.reserve(room);
+            fit.assign(t.neighbors.begin(), t.neighbors.end());
+            t.neighbors.swap(fit);
+        }
         t.neighbors.resize(thread_pairs_[static_cast<std::size_t>(got)]);
         for (int k = 0; k < got; ++k) {
             auto& buf = row_buffers_[static_cast<std::size_t>(k)];

@@ -43,4 +43,20 @@ struct NeighborTable {
     }
 };
 
+/// Room for n pairs: n plus 4 % and 256. A pair array that must grow gets this much, so that the
+/// small growth of the pair count from one build to the next (a compression) does not reallocate
+/// at every build, and it never gets std::vector's doubling, which would hold twice the pairs'
+/// bytes for the rest of the run (docs/performance.md, "Memory").
+inline std::size_t pair_room(std::size_t n) {
+    return n + n / 25 + 256;
+}
+
+/// v.resize(n), growing to pair_room(n) when it must grow.
+template <class T>
+void resize_pairs(std::vector<T>& v, std::size_t n) {
+    if (n > v.capacity())
+        v.reserve(pair_room(n));
+    v.resize(n);
+}
+
 } // namespace mlsph

@@ -128,6 +128,7 @@ public:
         for (const auto& f : fluids_)
             rho_floor_.push_back(f.eos.density(0.0));
         mls_.keep_kernel_values = s_.shifting > 0.0; // the shifting term's W of each pair
+        mls_.keep_values = false;                    // N enters only (10), summed in the MLS pass
         lattice_number_density_ = lattice_kernel_sum();
         initialise_state();
     }
@@ -136,7 +137,8 @@ public:
     const ParticleSet<Dim>& particles() const { return ps_; }
     ParticleSet<Dim>& particles() { return ps_; }
     const NeighborTable& table() const { return table_; }
-    using ShapeFunctions = MlsShapeFunctions<Dim, ShapeReal, ShapeReal, KernelPairReal>;
+    using ShapeFunctions =
+        MlsShapeFunctions<Dim, ShapeReal, ShapeReal, KernelGradientStore, KernelPairReal>;
     const ShapeFunctions& shape_functions() const { return mls_; }
     const std::vector<VecD>& acceleration() const { return acc_; }
     const std::vector<VecD>& particle_velocity() const { return xdot_; }
@@ -156,7 +158,7 @@ public:
     Real min_dt_seen() const { return min_dt_seen_; }
     bool viscous() const { return viscous_; }
     /// Per particle, the discrete second moment M_i of the normalised Morris operator at the last
-    /// evaluation (1 for the other operators).
+    /// evaluation (empty with the other operators and in an inviscid scene).
     const std::vector<Real>& viscous_moments() const { return moment_; }
     /// Per particle, a bound (Gershgorin) of the spectral radius of the linearised dissipative
     /// terms (bulk viscosity q, the viscous term) at the last evaluation, 1/s (0 for walls).
@@ -175,7 +177,7 @@ public:
         VecD own = VecD::Zero();
         for (PairIndex p = table_.begin(w); p < table_.end(w); ++p) {
             const Index j = table_.neighbors[p];
-            if (ps_.kind[j] != ParticleKind::Fluid || mls_.dWr[p] == 0.0)
+            if (ps_.kind[j] != ParticleKind::Fluid || mls_.dWr[p] == 0)
                 continue;
             f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
             own += grad_N(p);
@@ -218,9 +220,9 @@ public:
             {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
                                         cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
                                         cap(stress_) + cap(grad_v_) + cap(reorder_done_) +
-                                        cap(stiff_) + cap(dissipation_rate_) + cap(reinit_ratio_)},
-            {"integrator copies", cap(x0_) + cap(v0_) + cap(acc0_) + cap(xdot0_) + cap(rho0_) +
-                                      cap(drho0_)},
+                                        cap(stiff_) + cap(dissipation_rate_) + cap(reinit_ratio_) +
+                                        cap(moment_) + cap(grad_c_)},
+            {"integrator copies", cap(x0_) + cap(v0_) + cap(rho0_)},
             {"neighbour search", search_.memory_bytes()},
             {"neighbour table", table_.memory_bytes()},
             {"shape functions", mls_.memory_bytes()},
@@ -304,9 +306,14 @@ public:
         if (active_built_ != search_.builds())
             mark_active();
         update_pressure_and_volume();
-        mls_.compute_rows(kernel_, ps_.position, ps_.volume, table_, s_.mls, domain_, active_list_);
-        fallback_total_ += mls_.fallback_count;
         extrapolate_walls();
+        // The particle velocity of (10), x_dot_i = sum_j N_j(x_i) v~_j, is summed in the MLS pass
+        // as N is computed: N is not kept (8 bytes a pair; docs/performance.md, "Memory").
+        const auto fluid_row = [this](Index i) { return ps_.kind[i] == ParticleKind::Fluid; };
+        mls_.compute_rows(kernel_, ps_.position, ps_.volume, table_, s_.mls, domain_, active_list_,
+                          typename ShapeFunctions::template Interpolation<decltype(fluid_row)>{
+                              vel_kin_, xdot_, fluid_row});
+        fallback_total_ += mls_.fallback_count;
         if (viscous_)
             rates<true>();
         else
@@ -360,9 +367,6 @@ public:
         x0_ = ps_.position;
         v0_ = ps_.velocity;
         rho0_ = ps_.density;
-        acc0_ = acc_;
-        drho0_ = drho_;
-        xdot0_ = xdot_;
         for (int attempt = 0;; ++attempt) {
             advance(0.5 * dt); // predictor to t + dt/2 with the rates at t
             evaluate_rates();
@@ -375,6 +379,9 @@ public:
             ps_.position = x0_;
             ps_.velocity = v0_;
             ps_.density = rho0_;
+            // The rates at t again: they are not kept through the step (40 bytes a particle),
+            // and a rejected step is rare (one more evaluation each).
+            evaluate_rates();
         }
         dt_ = dt;
         // corrector: y_{n+1} = y_n + dt f(y_{n+1/2})
@@ -562,13 +569,17 @@ private:
         if (s_.reconstructed_viscosity > 0.0)
             grad_v_.assign(static_cast<std::size_t>(n), MatD::Zero());
         vel_kin_.assign(static_cast<std::size_t>(n), VecD::Zero());
-        mu_.assign(static_cast<std::size_t>(n), 0.0);
+        // Arrays only some scenes read are not held by the others (docs/performance.md, "Memory").
+        if (viscous_)
+            mu_.assign(static_cast<std::size_t>(n), 0.0);
         stiff_.assign(static_cast<std::size_t>(n), 0.0f);
         dissipation_rate_.assign(static_cast<std::size_t>(n), 0.0f);
         active_list_.reserve(static_cast<std::size_t>(n));
         fluid_list_.reserve(static_cast<std::size_t>(n));
-        moment_.assign(static_cast<std::size_t>(n), 1.0);
-        grad_c_.assign(static_cast<std::size_t>(n), VecD::Zero());
+        if (viscous_ && s_.viscous_operator == ViscousOperator::MorrisNormalised)
+            moment_.assign(static_cast<std::size_t>(n), 1.0);
+        if (s_.shifting > 0.0)
+            grad_c_.assign(static_cast<std::size_t>(n), VecD::Zero());
     }
 
     // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
@@ -614,7 +625,8 @@ private:
             else {
                 ps_.pressure[i] = 0.0;
                 vel_kin_[i].setZero();
-                mu_[i] = 0.0;
+                if (viscous_)
+                    mu_[i] = 0.0;
             }
             if (ps_.kind[i] != ParticleKind::Fluid) {
                 acc_[i].setZero();
@@ -650,7 +662,8 @@ private:
             const Index i = active_list_[static_cast<std::size_t>(k)];
             if (ps_.kind[i] == ParticleKind::Fluid) {
                 vel_kin_[i] = ps_.velocity[i];
-                mu_[i] = fluids_[ps_.fluid[i]].viscosity;
+                if (viscous_)
+                    mu_[i] = fluids_[ps_.fluid[i]].viscosity;
                 continue;
             }
             Real sw = 0.0, sp = 0.0, smu = 0.0;
@@ -670,7 +683,8 @@ private:
             if (sw <= 0.0) {
                 ps_.pressure[i] = 0.0;
                 vel_kin_[i].setZero();
-                mu_[i] = 0.0;
+                if (viscous_)
+                    mu_[i] = 0.0;
                 continue;
             }
             ps_.pressure[i] = std::max(s_.wall_pressure_floor, (sp + g_.dot(srho)) / sw);
@@ -680,7 +694,8 @@ private:
                 vel_kin_[i] = -v;
             else
                 vel_kin_[i] = v - 2.0 * v.dot(nrm) * nrm;
-            mu_[i] = smu / sw;
+            if (viscous_)
+                mu_[i] = smu / sw;
         }
     }
 
@@ -704,7 +719,7 @@ private:
             Real div = 0.0, moment = 0.0, gsum = 0.0;
             MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
-                if (mls_.dWr[p] == 0.0) // in the skin, beyond the support: grad N_j = 0
+                if (mls_.dWr[p] == 0) // in the skin, beyond the support: grad N_j = 0
                     continue;
                 const Index j = table_.neighbors[p];
                 const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
@@ -716,7 +731,7 @@ private:
                     if (normalise && j != i) {
                         const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
                                             .squaredNorm();
-                        moment -= ps_.volume[j] * Real(mls_.dWr[p]) * r2 * r2 / (r2 + eta2);
+                        moment -= ps_.volume[j] * mls_.kernel_gradient(p) * r2 * r2 / (r2 + eta2);
                     }
                 }
             }
@@ -754,7 +769,8 @@ private:
             eta += eta_q;
             stiff_[i] = static_cast<float>(ps_.volume[i] * eta * gsum);
         }
-        // Pass 2: momentum (9), mass (8) with density diffusion, motion (10), fluid only.
+        // Pass 2: momentum (9), mass (8) with density diffusion, fluid only (the motion (10) is in
+        // the MLS pass).
         const Real delta = s_.density_diffusion;
         const Real alpha_av = s_.artificial_viscosity, alpha_rec = s_.reconstructed_viscosity;
         const bool viscosity = alpha_av > 0.0 || alpha_rec > 0.0;
@@ -767,7 +783,7 @@ private:
             const Index i = fluid_list_[static_cast<std::size_t>(k)];
             if (k + 1 < nf) // the next row's, while this one is summed
                 prefetch_transposed_grad_N(fluid_list_[static_cast<std::size_t>(k) + 1]);
-            VecD f = VecD::Zero(), xd = VecD::Zero(), gc = VecD::Zero();
+            VecD f = VecD::Zero(), gc = VecD::Zero();
             Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
             Real rate = 0.0; // Gershgorin bound of the dissipative terms' spectral radius, times m_i
             const std::int32_t fi = ps_.fluid[i];
@@ -775,15 +791,13 @@ private:
             const Real rho_i = ps_.density[i];
             const Real c2 = eos.sound_speed() * eos.sound_speed();
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
-                const Real dwr = mls_.dWr[p];
-                if (dwr == 0.0) // in the skin: N, grad N and grad W all vanish
+                if (mls_.dWr[p] == 0) // in the skin: N, grad N and grad W all vanish
                     continue;
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 const VecD gn_ij = grad_N(table_.transposed(p, j));
                 f.noalias() -= ps_.volume[j] * (stress_[j] * gn_ij);
                 rate += stiff_[j] * gn_ij.norm();
-                xd += Real(mls_.N[p]) * vel_kin_[j];
                 if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
                     continue;
                 // The pairwise terms share one displacement and the kernel gradient (and, for the
@@ -792,6 +806,7 @@ private:
                 const Real r2 = r.squaredNorm();
                 if (!(r2 > 0.0)) // coincident particles: no direction
                     continue;
+                const Real dwr = mls_.kernel_gradient(p);
                 const VecD gw = dwr * r; // grad_i W_ij
                 const bool wall = ps_.kind[j] != ParticleKind::Fluid;
                 // One division for 1 / (r2 + eta2), which the pairwise terms share, and the
@@ -873,7 +888,6 @@ private:
             acc_[i] = f / ps_.mass[i] + g_;
             dissipation_rate_[i] = static_cast<float>(rate / ps_.mass[i]);
             drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
-            xdot_[i] = xd;
             if (shift) // a truncated support (free surface): no shift, it would push outwards
                 grad_c_[i] = csum < 0.9 ? VecD::Zero() : gc;
         }
@@ -923,15 +937,16 @@ private:
         return std::max(rho, rho_floor_[static_cast<std::size_t>(ps_.fluid[i])]);
     }
 
+    // The predictor from the start of the step with the rates at its start (the last evaluation).
     void advance(Real dt) {
         const Index n = ps_.size();
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i) {
             if (ps_.kind[i] != ParticleKind::Fluid)
                 continue;
-            ps_.velocity[i] = v0_[i] + dt * acc0_[i];
-            ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho0_[i]);
-            ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot0_[i]);
+            ps_.velocity[i] = v0_[i] + dt * acc_[i];
+            ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho_[i]);
+            ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot_[i]);
         }
         enforce_walls();
     }
@@ -1106,8 +1121,8 @@ private:
     std::vector<VecD> grad_c_; ///< gradient of the kernel sum for the shifting
     std::vector<MatD> stress_;
     std::vector<MatD> grad_v_; ///< MLS velocity gradient, kept for the reconstructed viscosity
-    std::vector<VecD> x0_, v0_, acc0_, xdot0_;
-    std::vector<Real> rho0_, drho0_;
+    std::vector<VecD> x0_, v0_;
+    std::vector<Real> rho0_;
     std::vector<std::uint8_t> reorder_done_; ///< the cell sort's in-place permutation marks
 
     Real time_ = 0.0, dt_ = 0.0, first_dt_ = 0.0;

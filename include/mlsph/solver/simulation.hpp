@@ -197,10 +197,18 @@ public:
     // values), so that it can be timed alone ----
     void evaluate_eos() { update_pressure_and_volume(); }
     void evaluate_wall_extrapolation() { extrapolate_walls(); }
-    /// The rate passes (stress, then momentum, mass and motion) of the inviscid or the viscous
-    /// branch, whatever the fluids' viscosity.
+    /// The rate passes (stress, then momentum and mass) of the inviscid or the viscous branch,
+    /// whatever the fluids' viscosity (in an inviscid scene the viscous arrays, not held there,
+    /// are made for it: mu = 0, moment 1).
     template <bool Viscous>
     void evaluate_pair_rates() {
+        if constexpr (Viscous) {
+            const auto n = static_cast<std::size_t>(ps_.size());
+            if (mu_.size() != n)
+                mu_.assign(n, 0.0);
+            if (moment_.size() != n)
+                moment_.assign(n, 1.0);
+        }
         rates<Viscous>();
     }
     /// Selects the viscous operator of the later evaluations (the micro-benchmarks compare them

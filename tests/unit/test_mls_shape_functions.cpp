@@ -482,9 +482,13 @@ TYPED_TEST(MlsTest, FixedPointKernelGradient) {
                 skin += q16.dWr[p] == 0 ? 1 : 0;
             }
         EXPECT_GT(skin, 0);
-        // the shape functions themselves do not depend on how (dW/dr)/r is stored
+        // The shape functions do not depend on how (dW/dr)/r is stored: the same arithmetic,
+        // to round-off (the two instantiations may contract a * b + c differently).
+        Real scale = 0.0;
         for (PairIndex p = 0; p < t.num_pairs(); ++p)
-            ASSERT_EQ(dbl.dN[p], q16.dN[p]);
+            scale = std::max(scale, dbl.dN[p].norm());
+        for (PairIndex p = 0; p < t.num_pairs(); ++p)
+            ASSERT_LE((dbl.dN[p] - q16.dN[p]).norm(), 1e-13 * scale) << "pair " << p;
     };
     check(WendlandC2<D>(1.3 * s.dx));
     check(CubicSpline<D>(1.3 * s.dx));

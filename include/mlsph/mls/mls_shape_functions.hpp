@@ -320,11 +320,14 @@ public:
             const Index mp = (m + L - 1) / L * L;
             if (dwr_out) {
                 if constexpr (std::is_integral_v<DWT>) {
-                    constexpr std::int32_t top = std::numeric_limits<DWT>::max();
-                    for (Index k = 0; k < m; ++k) { // dws <= 0 (a monotone kernel): round half up
-                        const auto c = static_cast<std::int32_t>(-dws[k] * dwr_inv_unit + 0.5);
-                        const std::int32_t code = std::min(top, std::max(std::int32_t(1), c));
-                        dwr_out[b0 + k] = static_cast<DWT>(dws[k] == 0.0 ? 0 : code);
+                    constexpr Real top = std::numeric_limits<DWT>::max();
+                    // dws < 0 inside the support (a monotone kernel), +0 in the skin: round half
+                    // up (truncation of c + 0.5 >= 0), at least 1 inside; selects, no branch
+                    // (the skin pairs are scattered through the row: a branch mispredicts).
+                    for (Index k = 0; k < m; ++k) {
+                        const Real c = std::min(top, std::max(1.0, -dws[k] * dwr_inv_unit + 0.5));
+                        const Real z = dws[k] < 0.0 ? c : 0.0;
+                        dwr_out[b0 + k] = static_cast<DWT>(static_cast<std::int32_t>(z));
                     }
                 } else {
                     for (Index k = 0; k < m; ++k)

@@ -996,14 +996,22 @@ private:
         }
     }
 
-    std::string describe_worst_acceleration() const {
+    // The fluid particle with the largest value(i) above `above` (the first of equals), or -1.
+    template <class Value>
+    Index fluid_argmax(Value&& value, Real above, Real& largest) const {
         Index worst = -1;
-        Real amax = -1.0;
+        largest = above;
         for (Index i = 0; i < ps_.size(); ++i)
-            if (ps_.kind[i] == ParticleKind::Fluid && acc_[i].norm() > amax) {
-                amax = acc_[i].norm();
+            if (ps_.kind[i] == ParticleKind::Fluid && value(i) > largest) {
+                largest = value(i);
                 worst = i;
             }
+        return worst;
+    }
+
+    std::string describe_worst_acceleration() const {
+        Real amax = 0.0;
+        const Index worst = fluid_argmax([&](Index i) { return acc_[i].norm(); }, -1.0, amax);
         if (worst < 0)
             return "no fluid particle";
         std::ostringstream os;
@@ -1014,13 +1022,9 @@ private:
 
     // The particle whose dissipative terms limit the step most (stable_dt), if they limit it.
     std::string describe_stiffest() const {
-        Index worst = -1;
         Real rmax = 0.0;
-        for (Index i = 0; i < ps_.size(); ++i)
-            if (ps_.kind[i] == ParticleKind::Fluid && dissipation_rate_[i] > rmax) {
-                rmax = Real(dissipation_rate_[i]);
-                worst = i;
-            }
+        const Index worst =
+            fluid_argmax([&](Index i) { return Real(dissipation_rate_[i]); }, 0.0, rmax);
         if (worst < 0)
             return "";
         std::ostringstream os;

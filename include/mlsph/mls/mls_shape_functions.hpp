@@ -209,20 +209,20 @@ public:
         Store* N_out = keep_values ? N.data() + b : nullptr;
         DwStore* dwr_out = dWr.data() + b;
         WStore* w_out = keep_kernel_values ? W.data() + b : nullptr;
-        bool ok;
-        if constexpr (std::is_same_v<Interp, NoInterpolation>) {
-            ok = evaluate_point(kernel, settings, table.row_size(i), r_of, v_of, N_out,
-                                dN.data() + b, dwr_out, w_out, nullptr, nullptr, dwr_inv_unit_);
-        } else if (interp.at(i)) {
-            const std::vector<VecD>& u = interp.u;
-            ok = evaluate_point(
-                kernel, settings, table.row_size(i), r_of, v_of, N_out, dN.data() + b, dwr_out,
-                w_out, [&](Index k) -> const VecD& { return u[nb[k]]; },
-                &interp.value[static_cast<std::size_t>(i)], dwr_inv_unit_);
-        } else {
-            ok = evaluate_point(kernel, settings, table.row_size(i), r_of, v_of, N_out,
-                                dN.data() + b, dwr_out, w_out, nullptr, nullptr, dwr_inv_unit_);
+        bool interpolated = false, ok = false;
+        if constexpr (!std::is_same_v<Interp, NoInterpolation>) {
+            if (interp.at(i)) {
+                const std::vector<VecD>& u = interp.u;
+                ok = evaluate_point(
+                    kernel, settings, table.row_size(i), r_of, v_of, N_out, dN.data() + b, dwr_out,
+                    w_out, [&](Index k) -> const VecD& { return u[nb[k]]; },
+                    &interp.value[static_cast<std::size_t>(i)], dwr_inv_unit_);
+                interpolated = true;
+            }
         }
+        if (!interpolated)
+            ok = evaluate_point(kernel, settings, table.row_size(i), r_of, v_of, N_out,
+                                dN.data() + b, dwr_out, w_out, nullptr, nullptr, dwr_inv_unit_);
         fallback[static_cast<std::size_t>(i)] = ok ? 0 : 1;
         return ok;
     }

@@ -264,8 +264,7 @@ private:
         for (int k = 0; k < team; ++k)
             room_[static_cast<std::size_t>(k) + 1] =
                 room_[static_cast<std::size_t>(k)] +
-                last_thread_pairs_[static_cast<std::size_t>(k)] +
-                last_thread_pairs_[static_cast<std::size_t>(k)] / 25 + 256;
+                pair_room(last_thread_pairs_[static_cast<std::size_t>(k)]);
         if (room_[static_cast<std::size_t>(team)] > t.neighbors.capacity()) // not a doubling
             t.neighbors.reserve(room_[static_cast<std::size_t>(team)]);
         t.neighbors.resize(room_[static_cast<std::size_t>(team)]);
@@ -363,8 +362,7 @@ private:
         // build comes before the shape functions exist): growing it later would hold two copies.
         std::size_t room = 0;
         for (int k = 0; k < got; ++k)
-            room += last_thread_pairs_[static_cast<std::size_t>(k)] +
-                    last_thread_pairs_[static_cast<std::size_t>(k)] / 25 + 256;
+            room += pair_room(last_thread_pairs_[static_cast<std::size_t>(k)]);
         if (t.neighbors.capacity() < room) {
             t.neighbors.reserve(room);
         } else if (t.neighbors.capacity() > room + room / 8) {

@@ -16,14 +16,14 @@ TS = math.sqrt(G / H)          # t* = t sqrt(g/H)
 IMPACT = (2.0, 4.0)            # t* window of the first impact on the downstream wall
 TARGET_T, TARGET_P = 0.05, 0.20
 # Fast variant (H/dx = 15, to t* = 4), this script with --quick, on the sensor whose top is at
-# 0.16 m: measured impact peak time error 6.1 %, and 31 % between the mean P1 over
-# 3 <= t* <= 4 and the experiment's. The check is on that mean, not on the peak value: at this
-# resolution the peak is the acoustic spike of the first contact (1.33 rho g H, twice the
-# experiment's peak), which a working solver may or may not resolve. A sensor that reads
-# nothing is off by 100 %, a blown-up wall pressure by more; the limits are twice the measured
-# values. (On the sensor centred on 0.16 m that the case file used before: 5.8 % and a peak
-# value error of 12 %.)
-QUICK_LIMIT_T, QUICK_LIMIT_MEAN = 0.12, 0.62
+# 0.16 m: measured 10.8 % between the time P1 first reaches half the experiment's peak and the
+# experiment's (2.880 against 2.599), and 31 % between the mean P1 over 3 <= t* <= 4 and the
+# experiment's. The checks are on those, not on the peak: at this resolution the reading has no
+# distinct impact peak, and the time of its largest value in the window falls anywhere on its
+# plateau (39 % late, measured). (Before the probe's coverage floor, shepard_probe.hpp, its peak
+# was the spike of a lone particle at first contact, 6.1 % off in time.) A sensor that reads
+# nothing fails both, a blown-up wall pressure the mean; the limits are twice the measured values.
+QUICK_LIMIT_RISE, QUICK_LIMIT_MEAN = 0.22, 0.62
 QUICK_MEAN = (3.0, 4.0)  # t* window of the quick check's mean
 # The case file's P1 sensors (CSV column, label): the target's (top at 0.16 m, 3 cm), and faces
 # of other extents that show how the reading depends on it (reported, not used for targets).
@@ -215,9 +215,11 @@ def analyse(rs, figdir):
         figures.append(save_figure(fig, figdir, "buchner_wall_profile"))
     targets, checks = [], []
     if OPT.quick:
-        et, _ = err[ns[0]]
+        half = 0.5 * peak(ref["time"], ref["P1"])[1]
+        t_sim = rise_time(*signal(main[0]), half)
         m_sim, m_exp = plateau(*signal(main[0]), QUICK_MEAN), plateau(ref["time"], ref["P1"], QUICK_MEAN)
-        checks += [check("impact peak time error", et, QUICK_LIMIT_T),
+        checks += [check("error of the time P1 first reaches half the experiment's peak",
+                         abs(t_sim - t_half_exp) / t_half_exp, QUICK_LIMIT_RISE),
                    check(f"error of the mean P1 over {QUICK_MEAN[0]:g} <= t* <= {QUICK_MEAN[1]:g}",
                          abs(m_sim - m_exp) / m_exp, QUICK_LIMIT_MEAN)]
     else:

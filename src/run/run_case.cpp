@@ -13,6 +13,7 @@
 #include "mlsph/io/vtk_writer.hpp"
 #include "mlsph/kernels/kernels.hpp"
 #include "mlsph/solver/case_settings.hpp"
+#include "mlsph/solver/shepard_probe.hpp"
 #include "mlsph/solver/simulation.hpp"
 #include "mlsph/solver/wall_load.hpp"
 
@@ -630,26 +631,10 @@ private:
             row.push_back(std::isfinite(fmin[f]) ? fmin[f] : 0.0);
             row.push_back(std::isfinite(fmax[f]) ? fmax[f] : 0.0);
         }
-        const Kernel& W = sim.kernel();
-        const Real R = W.support_radius();
-        // Kernel-weighted (Shepard) average of the fluid particles around x: a probe on a wall
-        // sees only the fluid side; a dry probe reads 0.
         auto sample = [&](const Vec<Dim>& x, Real& p, Vec<Dim>& v) {
-            Real sw = 0, sp = 0;
-            Vec<Dim> sv = Vec<Dim>::Zero();
-            for (Index i = 0; i < ps.size(); ++i) {
-                if (ps.kind[i] != ParticleKind::Fluid)
-                    continue;
-                const Real r = (ps.position[i] - x).norm();
-                if (r >= R)
-                    continue;
-                const Real w = W.value(r);
-                sw += w;
-                sp += w * ps.pressure[i];
-                sv += w * ps.velocity[i];
-            }
-            p = sw > 0 ? sp / sw : 0.0;
-            v = sw > 0 ? Vec<Dim>(sv / sw) : Vec<Dim>::Zero();
+            const ProbeSample<Dim> s = shepard_probe(ps, sim.kernel(), x, sim.settings().dx);
+            p = s.pressure;
+            v = s.velocity;
         };
         for (const auto& pr : spec_.point_probes) {
             Vec<Dim> x;

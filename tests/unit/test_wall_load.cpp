@@ -3,8 +3,14 @@
 //  - the loads on all wall particles are minus the stress term's force on the fluid, to
 //    round-off, on a jittered lattice (the identity that makes it the momentum balance's force);
 //  - a face on the floor and one on a side wall of a tank at rest read the hydrostatic pressure;
-//  - a face must lie along a wall.
+//  - a face must lie along a wall;
+//  and the Shepard point probe beside them (shepard_probe, the default [[probe.segment]] method):
+//  - it covers about the whole support in the bulk and half of it on a wall face, where the
+//    coverage floor leaves its reading alone;
+//  - a lone particle at the edge of a probe's support reads its pressure at its weight's share
+//    of the floor, not at full weight.
 #include "mlsph/kernels/wendland_c2.hpp"
+#include "mlsph/solver/shepard_probe.hpp"
 #include "mlsph/solver/wall_load.hpp"
 #include "support/case_fixtures.hpp"
 
@@ -74,4 +80,54 @@ TEST(WallLoad, AFaceMustLieAlongAWall) {
     EXPECT_TRUE(wall_face_along_wall(sim, Vec<2>(0.0, 0.1), Vec<2>(0.0, 0.2)));
     EXPECT_FALSE(wall_face_along_wall(sim, Vec<2>(0.5, 0.1), Vec<2>(0.5, 0.2))); // in the fluid
     EXPECT_FALSE(wall_face_along_wall(sim, Vec<2>(0.0, 0.1), Vec<2>(0.1, 0.2))); // slanted
+}
+
+TEST(ShepardProbe, CoversTheSupportInTheBulkAndHalfOfItOnAWallFace) {
+    const CaseSpec spec = tank_case(0.0);
+    Sim2 sim = test::make_simulation<Sim2>(spec, test::spacing_settings(spec));
+    sim.evaluate_rates();
+    const auto& ps = sim.particles();
+    const Real dx = sim.settings().dx;
+    // The kernel's partition of unity on the lattice: the sum of W dx^2 is 1 up to the lattice
+    // error of the quadrature (0.993 in the bulk, 0.497 to 0.499 on the face at h = 1.3 dx).
+    const auto bulk = shepard_probe(ps, sim.kernel(), Vec<2>(0.5, 0.25), dx);
+    EXPECT_NEAR(bulk.coverage, 1.0, 0.02);
+    for (Real y = 0.1; y <= 0.2 + 1e-12; y += 0.5 * dx) {
+        const auto face = shepard_probe(ps, sim.kernel(), Vec<2>(0.0, y), dx);
+        EXPECT_NEAR(face.coverage, 0.5, 0.03) << "y = " << y;
+        // Above the floor the reading is the plain Shepard average.
+        Real sw = 0, sp = 0;
+        for (Index i = 0; i < ps.size(); ++i) {
+            const Real r = (ps.position[i] - Vec<2>(0.0, y)).norm();
+            if (ps.kind[i] == ParticleKind::Fluid && r < sim.kernel().support_radius()) {
+                sw += sim.kernel().value(r);
+                sp += sim.kernel().value(r) * ps.pressure[i];
+            }
+        }
+        EXPECT_EQ(face.pressure, sp / sw) << "y = " << y;
+    }
+}
+
+TEST(ShepardProbe, ALoneParticleReadsItsShareOfTheFloorNotItsFullPressure) {
+    const Real dx = 0.01;
+    const WendlandC2<2> W(1.3 * dx);
+    ParticleSet<2> ps;
+    // A droplet at 1.5 dx from the probe point, at 5 kPa and moving up the wall; a wall particle
+    // closer to the point, at a higher pressure, which the probe must not see.
+    const Index drop =
+        ps.add(Vec<2>(-1.5 * dx, 0.0), Vec<2>(0.0, 2.0), 0.1, 1e-4, 0, ParticleKind::Fluid);
+    ps.pressure[drop] = 5000.0;
+    const Index wall =
+        ps.add(Vec<2>(0.5 * dx, 0.0), Vec<2>::Zero(), 0.1, 1e-4, 0, ParticleKind::Wall);
+    ps.pressure[wall] = 9000.0;
+    const auto s = shepard_probe(ps, W, Vec<2>(0.0, 0.0), dx);
+    const Real share = W.value(1.5 * dx) * dx * dx;
+    ASSERT_LT(share, kProbeCoverageFloor); // the case the floor is for
+    EXPECT_DOUBLE_EQ(s.coverage, share);
+    EXPECT_DOUBLE_EQ(s.pressure, 5000.0 * share / kProbeCoverageFloor);
+    EXPECT_DOUBLE_EQ(s.velocity[1], 2.0); // the velocity is the fluid's where there is fluid
+    // Out of reach: a dry probe reads 0.
+    const auto dry = shepard_probe(ps, W, Vec<2>(-1.5 * dx - W.support_radius(), 0.0), dx);
+    EXPECT_EQ(dry.pressure, 0.0);
+    EXPECT_EQ(dry.coverage, 0.0);
 }

@@ -60,7 +60,7 @@ def errors(run, ref):
 
 def front_speed(T, Z, lo=1.5, hi=T_CMP):
     """dZ/dT of a least-squares line through the front over lo <= T <= hi (Ritter's inviscid
-    shallow-water front: Z = 1 + sqrt(2) T, dZ/dT = sqrt(2))."""
+    shallow-water front of a column 2a tall: x = a + 2 sqrt(2 g a) t, so Z = 1 + 2 T, dZ/dT = 2)."""
     sel = (T >= lo) & (T <= hi)
     return float(np.polyfit(T[sel], Z[sel], 1)[0]) if sel.sum() >= 2 else float("nan")
 
@@ -146,10 +146,13 @@ def analyse(rs, figdir):
     notes.append("Front speed dZ/dT over 1.5 <= T <= 3 (least-squares line): " + ", ".join(speeds)
                  + f"; Koshizuka & Oka {front_speed(ko['T'], ko['Z']):.2f}, Martin & Moyce "
                  f"{front_speed(mm['T'], mm['Z']):.2f}; Ritter's inviscid shallow-water front "
-                 f"sqrt(2) = {math.sqrt(2):.2f}. The computed front runs close to the inviscid speed, "
-                 "the experimental ones below it: bottom friction and the turbulent nose of a real "
-                 "surge slow it, and neither is in this free-slip, inviscid model. The error "
-                 "grows with resolution as the computed front converges to the inviscid one.")
+                 "2 (for the column's height 2a), which a finite column approaches only once the "
+                 "flow has become shallow. The computed front runs faster than both experiments "
+                 "and slower than Ritter's. Bottom friction, the turbulent nose of a real surge "
+                 "and the gate (below) slow the experimental fronts, and none of them is in this "
+                 "free-slip, inviscid model. The error grows with resolution while the front "
+                 "curve converges (the self-convergence table): the computation converges to the "
+                 "front of the inviscid model, which runs ahead of the experiments.")
     shifted = [r for r in rs if r.meta["variant"] in ("W-full", "W-full, no shifting")
                and r.meta["adx"] == res[0]]
     notes.append("The case runs with particle shifting (A = 1, docs/formulation.md, Sec. 7): "

@@ -11,3 +11,9 @@ target_link_libraries(mlsph-bench-foundation PRIVATE mlsph::core benchmark::benc
 add_executable(mlsph-bench-solver bench_solver.cpp)
 target_link_libraries(mlsph-bench-solver PRIVATE mlsph::mlsph benchmark::benchmark)
 target_compile_definitions(mlsph-bench-solver PRIVATE MLSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The core's own limits (FMA, square root and division throughput), to set the figures above
+# against: docs/performance.md, "How far from the limit".
+add_executable(mlsph-bench-core-limits bench_core_limits.cpp)
+# mlsph::core for its compile options (-march=native with MLSPH_NATIVE), as the solver is built.
+target_link_libraries(mlsph-bench-core-limits PRIVATE mlsph::core benchmark::benchmark)

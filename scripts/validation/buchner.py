@@ -237,7 +237,9 @@ def analyse(rs, figdir):
              "sensor position y = 160/600 H (the file places the sensor's top there, following Adami et al. 2012) "
              "([[probe.segment]]: points at most "
              "dx/2 apart, each the Shepard kernel average of the fluid particles within the kernel "
-             "support), written every 2 ms. Peak: the largest P1 in the impact window "
+             "support, its pressure divided by no less than a quarter of a full support's kernel "
+             "sum, so that a lone spray particle does not read at full weight: docs/case-files.md), "
+             "written every 2 ms. Peak: the largest P1 in the impact window "
              f"{IMPACT[0]:g} <= t sqrt(g/H) <= {IMPACT[1]:g}, for the computation and the "
              "experiment alike; errors relative to the experiment's peak time and value. Reference "
              f"`{ref_path}`. Case file `{CASE}`.")

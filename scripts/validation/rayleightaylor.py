@@ -35,9 +35,8 @@ def reinit_interval():
 
 
 def resolutions():
-    # dx = 1/100 runs to t = 5 only: the self-convergence table compares t = 3 and 5, and to
-    # t = 15 it would take about 2 h of one core here (dx = 1/50 to t = 15: 16 min)
-    return [(25, QUICK_T)] if OPT.quick else [(25, T_END), (50, T_END), (100, 5.0)]
+    # dx = 1/100 to t = 15 takes about 70 min on the two cores (dx = 1/50: 16 min on one)
+    return [(25, QUICK_T)] if OPT.quick else [(25, T_END), (50, T_END), (100, T_END)]
 
 
 def runs():

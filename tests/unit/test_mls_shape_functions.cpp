@@ -52,6 +52,16 @@ PointSet<Dim> jittered_lattice(int m, Real jitter, unsigned seed, int wall_layer
     return s;
 }
 
+// The neighbour table of a point set for a kernel, with the solver's skin of a tenth of the
+// support (so that the table holds skin pairs, as the solver's does).
+template <int Dim, class Kernel>
+NeighborTable table_with_skin(const PointSet<Dim>& s, const Kernel& kernel) {
+    NeighborSearch<Dim> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
+    NeighborTable t;
+    search.build(s.x, t);
+    return t;
+}
+
 template <int Dim>
 Real linear_field(const Vec<Dim>& x) {
     Real u = 3.0 + 2.0 * x[0] - 5.0 * x[1];
@@ -397,9 +407,7 @@ TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
     s.x.push_back(Vec<D>::Constant(3.0)); // a lone particle: the fallback path
     s.volume.push_back(s.volume.back());
     const WendlandC2<D> kernel(1.3 * s.dx);
-    NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
-    NeighborTable t;
-    search.build(s.x, t);
+    const NeighborTable t = table_with_skin(s, kernel);
     for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted})
         for (auto derivative : {MlsDerivative::Full, MlsDerivative::Diffuse}) {
             const MlsSettings set{weighting, derivative, 1e6};
@@ -427,9 +435,7 @@ TYPED_TEST(MlsTest, KernelValuesOnRequest) {
     constexpr int D = TypeParam::value;
     const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 16);
     const WendlandC2<D> kernel(1.3 * s.dx);
-    NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
-    NeighborTable t;
-    search.build(s.x, t);
+    const NeighborTable t = table_with_skin(s, kernel);
     for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted}) {
         const MlsSettings set{weighting, MlsDerivative::Full, 1e6};
         MlsShapeFunctions<D, double, double> mls;
@@ -458,9 +464,7 @@ TYPED_TEST(MlsTest, FixedPointKernelGradient) {
     constexpr int D = TypeParam::value;
     const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 17);
     auto check = [&](const auto& kernel) {
-        NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
-        NeighborTable t;
-        search.build(s.x, t);
+        const NeighborTable t = table_with_skin(s, kernel);
         const MlsSettings set{MlsWeighting::Classical, MlsDerivative::Full, 1e6};
         MlsShapeFunctions<D, double, double> dbl;
         MlsShapeFunctions<D, double, double, std::uint16_t, float> q16;
@@ -502,9 +506,7 @@ TYPED_TEST(MlsTest, InterpolationInThePassWithoutKeepingN) {
     constexpr int D = TypeParam::value;
     const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 18);
     const WendlandC2<D> kernel(1.3 * s.dx);
-    NeighborSearch<D> search(kernel.support_radius(), {}, 0.1 * kernel.support_radius());
-    NeighborTable t;
-    search.build(s.x, t);
+    const NeighborTable t = table_with_skin(s, kernel);
     const Index n = t.num_particles();
     std::vector<Vec<D>> u(static_cast<std::size_t>(n));
     for (Index i = 0; i < n; ++i)

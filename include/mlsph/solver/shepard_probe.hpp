@@ -7,9 +7,9 @@
 // support would give: sum_j W_j dx^D is about 1 inside the fluid, about 1/2 on a wall face next
 // to it, and the part of the support no fluid covers is air at zero gauge pressure. Without the
 // floor a lone spray particle at the edge of a sensor point's support read its own pressure at
-// full weight: 20 to 28 rho g H on the Buchner wall with no-slip walls, from one particle with
-// two neighbours (docs/validation.md, Buchner section). The velocity keeps the plain Shepard
-// average: the air's velocity is not zero, it is unknown.
+// full weight: 14 to 28 rho g H on the Buchner wall with no-slip walls, from one particle with
+// two neighbours (docs/formulation.md, Sec. 6, "The Shepard sensor's coverage floor"). The
+// velocity keeps the plain Shepard average: the air's velocity is not zero, it is unknown.
 #include "mlsph/core/particle_set.hpp"
 #include "mlsph/core/types.hpp"
 

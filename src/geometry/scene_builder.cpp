@@ -326,6 +326,69 @@ struct Setup {
     SceneEstimate estimate;
 };
 
+// A probe no fluid can ever reach is a mistake in the case file (a sign or a unit), not a probe
+// that reads 0: outside the periodic box, beyond a tank wall by more than the kernel support (in
+// a walled direction; an open side lets fluid out), or that deep inside an obstacle.
+template <int Dim>
+void check_probe_point(const CaseSpec& spec, const Setup<Dim>& s,
+                       const WallGeometry<Dim>& obstacles, const std::string& key,
+                       const std::array<double, 3>& p) {
+    Vec<Dim> x;
+    for (int k = 0; k < Dim; ++k)
+        x[k] = p[static_cast<std::size_t>(k)];
+    const Real R = s.support_radius;
+    auto where = [&](const std::string& what) {
+        fail_key(spec, key, point_str<Dim>(x),
+                 fmt::format("the probe lies {}: no fluid can come within its kernel support "
+                             "(radius {} m), so it would read 0 for the whole run",
+                             what, num(R)));
+    };
+    for (int k = 0; k < Dim; ++k) {
+        const auto ku = static_cast<std::size_t>(k);
+        if (s.domain.periodic[ku] && (x[k] < s.domain.box.lo[k] || x[k] > s.domain.box.hi[k]))
+            fail_key(spec, key, point_str<Dim>(x),
+                     fmt::format("the probe lies outside the periodic domain box in {} [{}, {}]; "
+                                 "give its position inside the box",
+                                 axis_name(k), num(s.domain.box.lo[k]), num(s.domain.box.hi[k])));
+        if (s.tank.present && ((s.tank.wall_lo[ku] && x[k] < s.tank.box.lo[k] - R) ||
+                               (s.tank.wall_hi[ku] && x[k] > s.tank.box.hi[k] + R)))
+            where(fmt::format("outside the tank ({}) in {} [{}, {}], beyond its wall", s.tank.key,
+                              axis_name(k), num(s.tank.box.lo[k]), num(s.tank.box.hi[k])));
+    }
+    if (!obstacles.empty() && obstacles.signed_distance(x) < -R)
+        where(fmt::format("inside an obstacle, {} m from its surface",
+                          num(-obstacles.signed_distance(x))));
+}
+
+template <int Dim>
+void check_probes(const CaseSpec& spec, const Setup<Dim>& s) {
+    WallGeometry<Dim> obstacles;
+    for (const auto& r : s.obstacles) {
+        if (r.polygon) {
+            if constexpr (Dim == 2)
+                obstacles.add_polygon(r.vertices);
+        } else {
+            obstacles.add_box(r.bbox);
+        }
+    }
+    auto path = [](const char* kind, std::size_t i, const char* key) {
+        return fmt::format("probe.{}[{}].{}", kind, i, key);
+    };
+    for (std::size_t i = 0; i < spec.point_probes.size(); ++i)
+        check_probe_point(spec, s, obstacles, path("point", i, "position"),
+                          spec.point_probes[i].position);
+    for (std::size_t i = 0; i < spec.line_probes.size(); ++i) {
+        check_probe_point(spec, s, obstacles, path("line", i, "start"), spec.line_probes[i].start);
+        check_probe_point(spec, s, obstacles, path("line", i, "end"), spec.line_probes[i].end);
+    }
+    for (std::size_t i = 0; i < spec.segment_probes.size(); ++i) {
+        check_probe_point(spec, s, obstacles, path("segment", i, "start"),
+                          spec.segment_probes[i].start);
+        check_probe_point(spec, s, obstacles, path("segment", i, "end"),
+                          spec.segment_probes[i].end);
+    }
+}
+
 template <int Dim>
 Setup<Dim> prepare(const CaseSpec& spec) {
     Setup<Dim> s;
@@ -566,6 +629,7 @@ Setup<Dim> prepare(const CaseSpec& spec) {
     s.estimate.particles = count;
     s.estimate.bytes = count * s.estimate.bytes_per_particle;
     refuse_size(count, lattice_guard);
+    check_probes(spec, s);
     return s;
 }
 

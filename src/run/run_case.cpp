@@ -632,7 +632,8 @@ private:
             row.push_back(std::isfinite(fmax[f]) ? fmax[f] : 0.0);
         }
         auto sample = [&](const Vec<Dim>& x, Real& p, Vec<Dim>& v) {
-            const ProbeSample<Dim> s = shepard_probe(ps, sim.kernel(), x, sim.settings().dx);
+            const ProbeSample<Dim> s =
+                shepard_probe(ps, sim.kernel(), sim.domain(), x, sim.settings().dx);
             p = s.pressure;
             v = s.velocity;
         };

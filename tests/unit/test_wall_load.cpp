@@ -8,7 +8,8 @@
 //  - it covers about the whole support in the bulk and half of it on a wall face, where the
 //    coverage floor leaves its reading alone;
 //  - a lone particle at the edge of a probe's support reads its pressure at its weight's share
-//    of the floor, not at full weight.
+//    of the floor, not at full weight;
+//  - across a periodic boundary it sees the nearest image.
 #include "mlsph/kernels/wendland_c2.hpp"
 #include "mlsph/solver/shepard_probe.hpp"
 #include "mlsph/solver/wall_load.hpp"
@@ -90,10 +91,10 @@ TEST(ShepardProbe, CoversTheSupportInTheBulkAndHalfOfItOnAWallFace) {
     const Real dx = sim.settings().dx;
     // The kernel's partition of unity on the lattice: the sum of W dx^2 is 1 up to the lattice
     // error of the quadrature (0.993 in the bulk, 0.497 to 0.499 on the face at h = 1.3 dx).
-    const auto bulk = shepard_probe(ps, sim.kernel(), Vec<2>(0.5, 0.25), dx);
+    const auto bulk = shepard_probe(ps, sim.kernel(), sim.domain(), Vec<2>(0.5, 0.25), dx);
     EXPECT_NEAR(bulk.coverage, 1.0, 0.02);
     for (Real y = 0.1; y <= 0.2 + 1e-12; y += 0.5 * dx) {
-        const auto face = shepard_probe(ps, sim.kernel(), Vec<2>(0.0, y), dx);
+        const auto face = shepard_probe(ps, sim.kernel(), sim.domain(), Vec<2>(0.0, y), dx);
         EXPECT_NEAR(face.coverage, 0.5, 0.03) << "y = " << y;
         // Above the floor the reading is the plain Shepard average.
         Real sw = 0, sp = 0;
@@ -120,14 +121,30 @@ TEST(ShepardProbe, ALoneParticleReadsItsShareOfTheFloorNotItsFullPressure) {
     const Index wall =
         ps.add(Vec<2>(0.5 * dx, 0.0), Vec<2>::Zero(), 0.1, 1e-4, 0, ParticleKind::Wall);
     ps.pressure[wall] = 9000.0;
-    const auto s = shepard_probe(ps, W, Vec<2>(0.0, 0.0), dx);
+    const auto s = shepard_probe(ps, W, Domain<2>{}, Vec<2>(0.0, 0.0), dx);
     const Real share = W.value(1.5 * dx) * dx * dx;
     ASSERT_LT(share, kProbeCoverageFloor); // the case the floor is for
     EXPECT_DOUBLE_EQ(s.coverage, share);
     EXPECT_DOUBLE_EQ(s.pressure, 5000.0 * share / kProbeCoverageFloor);
     EXPECT_DOUBLE_EQ(s.velocity[1], 2.0); // the velocity is the fluid's where there is fluid
     // Out of reach: a dry probe reads 0.
-    const auto dry = shepard_probe(ps, W, Vec<2>(-1.5 * dx - W.support_radius(), 0.0), dx);
+    const auto dry =
+        shepard_probe(ps, W, Domain<2>{}, Vec<2>(-1.5 * dx - W.support_radius(), 0.0), dx);
     EXPECT_EQ(dry.pressure, 0.0);
     EXPECT_EQ(dry.coverage, 0.0);
+}
+
+TEST(ShepardProbe, SeesTheNearestImageAcrossAPeriodicBoundary) {
+    const Real dx = 0.01;
+    const WendlandC2<2> W(1.3 * dx);
+    ParticleSet<2> ps;
+    const Index i = ps.add(Vec<2>(0.995, 0.5), Vec<2>::Zero(), 0.1, 1e-4, 0, ParticleKind::Fluid);
+    ps.pressure[i] = 700.0;
+    Domain<2> periodic;
+    periodic.box = Box<2>{Vec<2>(0.0, 0.0), Vec<2>(1.0, 1.0)};
+    periodic.periodic = {true, false};
+    // 0.01 from the particle through the boundary at x = 0 (1, not 0.99, away in open space).
+    const auto across = shepard_probe(ps, W, periodic, Vec<2>(0.005, 0.5), dx);
+    EXPECT_NEAR(across.coverage, W.value(0.01) * dx * dx, 1e-12); // the image distance rounds
+    EXPECT_EQ(shepard_probe(ps, W, Domain<2>{}, Vec<2>(0.005, 0.5), dx).coverage, 0.0);
 }

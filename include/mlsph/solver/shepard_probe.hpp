@@ -10,6 +10,7 @@
 // full weight: 14 to 28 rho g H on the Buchner wall with no-slip walls, from one particle with
 // two neighbours (docs/formulation.md, Sec. 6, "The Shepard sensor's coverage floor"). The
 // velocity keeps the plain Shepard average: the air's velocity is not zero, it is unknown.
+#include "mlsph/core/domain.hpp"
 #include "mlsph/core/particle_set.hpp"
 #include "mlsph/core/types.hpp"
 
@@ -31,17 +32,18 @@ struct ProbeSample {
 inline constexpr Real kProbeCoverageFloor = 0.25;
 
 /// Shepard average of the fluid particles around x (a probe on a wall sees only the fluid side;
-/// a dry probe reads 0). dx is the lattice spacing of the case.
+/// a dry probe reads 0; across a periodic boundary it sees the nearest images). dx is the lattice
+/// spacing of the case.
 template <int Dim, class Kernel>
-ProbeSample<Dim> shepard_probe(const ParticleSet<Dim>& ps, const Kernel& W, const Vec<Dim>& x,
-                               Real dx) {
+ProbeSample<Dim> shepard_probe(const ParticleSet<Dim>& ps, const Kernel& W,
+                               const Domain<Dim>& domain, const Vec<Dim>& x, Real dx) {
     const Real R = W.support_radius();
     Real sw = 0, sp = 0;
     Vec<Dim> sv = Vec<Dim>::Zero();
     for (Index i = 0; i < ps.size(); ++i) {
         if (ps.kind[i] != ParticleKind::Fluid)
             continue;
-        const Real r = (ps.position[i] - x).norm();
+        const Real r = domain.displacement(ps.position[i], x).norm();
         if (r >= R)
             continue;
         const Real w = W.value(r);

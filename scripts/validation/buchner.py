@@ -34,6 +34,12 @@ SENSORS = [("p_P1_9mm", "9 mm, top at 0.16 m"),
            ("p_P1_centred", "3 cm, centred on 0.16 m (the rule before)")]
 
 
+# The stabilisation variants at H/dx = 40 (the first is the case file's run).
+STAB_VARIANTS = ["W-full", "W-full, no artificial viscosity",
+                 "W-full, no artificial viscosity, no density diffusion"]
+EARLY = (2.6, 3.0)  # t* window of the experiment's impact peak, for the early mean
+
+
 def case_geometry():
     """The downstream wall's x and each segment probe's (y0, y1), from the case file."""
     with open(os.path.join(ROOT, CASE), "rb") as f:
@@ -56,6 +62,18 @@ def runs():
             out += variant_runs("buchner", f"n{n}", CASE, sets, n=n, T_end=T)
             out.append(Run("buchner", f"n{n}-noshift", CASE, sets + ["stabilisation.shifting=0"],
                            n=n, T_end=T, variant="W-full, no shifting"))
+        if n == 40:
+            # How much of the late rise the stabilisation's dissipation makes (to t* = 4: the
+            # impact window): without the artificial viscosity, and without the density
+            # diffusion as well. Reported, not used for the targets.
+            sets4 = [f"particles.spacing={H / n:.10g}", f"time.end={IMPACT[1] / TS:.6g}"]
+            out.append(Run("buchner", f"n{n}-av0", CASE,
+                           sets4 + ["stabilisation.artificial_viscosity=0"], n=n, T_end=IMPACT[1],
+                           variant=STAB_VARIANTS[1]))
+            out.append(Run("buchner", f"n{n}-av0-dd0", CASE,
+                           sets4 + ["stabilisation.artificial_viscosity=0",
+                                    "stabilisation.density_diffusion=0"],
+                           n=n, T_end=IMPACT[1], variant=STAB_VARIANTS[2]))
     return out
 
 
@@ -191,6 +209,37 @@ def analyse(rs, figdir):
                                 f"{plateau(*signal(r, column)):.3f}",
                                 f"{rise_time(*signal(r, column), 0.5 * pe):.3f} / {t_half_exp:.3f}"])
     ns = [r.meta["n"] for r in main]
+    # The stabilisation's share of the late rise, on the target's face.
+    stab_rows = []
+    for v in STAB_VARIANTS:
+        for r in rs:
+            if r.meta["n"] != 40 or r.meta["variant"] != v:
+                continue
+            t, p = signal(r)
+            et, ep = errors(r, ref)[:2]
+            stab_rows.append([v, pct(et), pct(ep),
+                              f"{rise_time(t, p, 0.5 * peak(ref['time'], ref['P1'])[1]):.3f} / "
+                              f"{t_half_exp:.3f}",
+                              f"{plateau(t, p, EARLY):.3f} / {plateau(ref['time'], ref['P1'], EARLY):.3f}",
+                              f"{plateau(t, p, QUICK_MEAN):.3f} / "
+                              f"{plateau(ref['time'], ref['P1'], QUICK_MEAN):.3f}",
+                              run_status(r.summary())])
+    stab_note = []
+    if len(stab_rows) == len(STAB_VARIANTS):
+        rises = [row[3].split(" / ")[0] for row in stab_rows]
+        early = [row[4].split(" / ")[0] for row in stab_rows]
+        stab_note = [
+            "How much of the late rise is the stabilisation's dissipation (table 'Stabilisation "
+            f"at H/dx = 40'): on the target's face the reading reaches half the experiment's "
+            f"peak at t* = {rises[0]} with the case file's artificial viscosity (alpha = 0.05), "
+            f"{rises[1]} without it and {rises[2]} without the density diffusion too, against "
+            f"{t_half_exp:.3f} measured; its mean over {EARLY[0]:g} <= t* <= {EARLY[1]:g} goes "
+            f"from {early[0]} to {early[1]} and {early[2]}, against "
+            f"{plateau(ref['time'], ref['P1'], EARLY):.3f} measured. The pairwise viscosity "
+            "slows the sheet that turns up the wall, but without any of it the early load on the "
+            "face is still a third of the experiment's: most of the shortfall is not the "
+            "dissipation's. The case file keeps alpha = 0.05, the value the other free-surface "
+            "cases run with (choosing it here after seeing the readings would fit the comparison)."]
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
                             lambda r: [pct(e) for e in errors(r, ref)[:2]]
                             + [f"{plateau(*signal(r)):.3f}", fmt(corrections_per_step(r), 2)])
@@ -281,7 +330,7 @@ def analyse(rs, figdir):
              "that reaches the wall is thin, " + tongue(main[0]) + ", and the pressure it "
              "raises is concentrated below the face (0.13 <= y <= 0.16 m; the wall-pressure "
              "figure), while the 9 cm face, which reaches down to 0.07 m, reads close to the "
-             "experiment (the sensor-extent table)."]
+             "experiment (the sensor-extent table)."] + stab_note
     return dict(setup=setup, figures=figures,
                 tables=[dict(title="Impact peak at P1",
                              columns=["H/dx", "fluid particles", "particles", "reached t*",
@@ -303,6 +352,15 @@ def analyse(rs, figdir):
                                       "t* at half the experiment's peak (sim / exp)"],
                              rows=extent_rows or [["none (runs without the extra faces)",
                                                    "", "", "", "", "", "", ""]]),
+                        dict(title="Stabilisation at H/dx = 40 (target's face; the variants "
+                                   f"run to t* = {IMPACT[1]:g})",
+                             columns=["variant", "time error", "value error",
+                                      "t* at half the experiment's peak (sim / exp)",
+                                      f"mean p* over {EARLY[0]:g} <= t* <= {EARLY[1]:g} (sim / exp)",
+                                      f"mean p* over {QUICK_MEAN[0]:g} <= t* <= {QUICK_MEAN[1]:g} "
+                                      "(sim / exp)", "run"],
+                             rows=stab_rows or [["none (no H/dx = 40 runs)", "", "", "", "", "",
+                                                 ""]]),
                         dict(title=f"MLS variants at H/dx = {ns[0]}",
                              columns=["variant", "H/dx", "time error", "value error",
                                       f"mean p* over {PLATEAU[0]:g} <= t* <= {PLATEAU[1]:g}",

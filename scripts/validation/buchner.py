@@ -238,8 +238,9 @@ def analyse(rs, figdir):
             f"{plateau(ref['time'], ref['P1'], EARLY):.3f} measured. The pairwise viscosity "
             "slows the sheet that turns up the wall, but without any of it the early load on the "
             "face is still a third of the experiment's: most of the shortfall is not the "
-            "dissipation's. The case file keeps alpha = 0.05, the value the other free-surface "
-            "cases run with (choosing it here after seeing the readings would fit the comparison)."]
+            "dissipation's. The case file keeps the default alpha = 0.05, which the surge-front and "
+            "hydrostatic cases run with too (choosing it here after seeing the readings would fit "
+            "the comparison)."]
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
                             lambda r: [pct(e) for e in errors(r, ref)[:2]]
                             + [f"{plateau(*signal(r)):.3f}", fmt(corrections_per_step(r), 2)])

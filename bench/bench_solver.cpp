@@ -243,6 +243,8 @@ int main(int argc, char** argv) {
         args(benchmark::RegisterBenchmark("rebuild_check", bm_rebuild_check));
         args(benchmark::RegisterBenchmark("mls_full", bm_mls, MlsDerivative::Full));
         args(benchmark::RegisterBenchmark("mls_diffuse", bm_mls, MlsDerivative::Diffuse));
+        // the plain-kernel baseline: no fit, the kernel and its gradient only
+        args(benchmark::RegisterBenchmark("mls_kernel", bm_mls, MlsDerivative::Kernel));
         args(benchmark::RegisterBenchmark("eos", bm_eos));
         args(benchmark::RegisterBenchmark("walls", bm_walls));
         args(benchmark::RegisterBenchmark("rates_inviscid", bm_rates<false>));

@@ -902,7 +902,9 @@ void read_particles(Ctx& c, const toml::table& root, CaseSpec& s) {
     read_enum<MlsWeighting>(c, *t, p, "mls_weighting", s.mls_weighting,
                             {{"W", MlsWeighting::Classical}, {"WV", MlsWeighting::VolumeWeighted}});
     read_enum<MlsDerivative>(c, *t, p, "mls_derivative", s.mls_derivative,
-                             {{"full", MlsDerivative::Full}, {"diffuse", MlsDerivative::Diffuse}});
+                             {{"full", MlsDerivative::Full},
+                              {"diffuse", MlsDerivative::Diffuse},
+                              {"kernel", MlsDerivative::Kernel}});
     read_number(c, *t, p, "mls_max_condition", s.mls_max_condition, Range{1.0, inf, true, false});
     // Below half a spacing two neighbours can never meet and no particle reaches a wall.
     read_number(c, *t, p, "jitter", s.jitter, Range{0.0, 0.5, false, true});

@@ -429,6 +429,34 @@ TYPED_TEST(MlsTest, FloatStorageIsTheDoubleResultRounded) {
         }
 }
 
+// The plain-kernel baseline (MlsDerivative::Kernel) is no fit: N_j = V_j W, grad N_j = V_j grad W
+// for every pair, whatever the weighting, and no row falls back.
+TYPED_TEST(MlsTest, PlainKernelIsTheVolumeTimesTheKernel) {
+    constexpr int D = TypeParam::value;
+    const auto s = jittered_lattice<D>(D == 2 ? 12 : 6, 0.3, 19);
+    const WendlandC2<D> kernel(1.3 * s.dx);
+    const NeighborTable t = table_with_skin(s, kernel);
+    for (auto weighting : {MlsWeighting::Classical, MlsWeighting::VolumeWeighted}) {
+        MlsShapeFunctions<D, double, double> mls;
+        mls.compute(kernel, s.x, s.volume, t, MlsSettings{weighting, MlsDerivative::Kernel, 1e2});
+        EXPECT_EQ(mls.fallback_count, 0);
+        Index checked = 0;
+        for (Index i = 0; i < t.num_particles(); ++i)
+            for (PairIndex p = t.begin(i); p < t.end(i); ++p) {
+                const Index j = t.neighbors[p];
+                const Vec<D> r = s.x[i] - s.x[j];
+                const Real V = s.volume[j];
+                const Real n = V * kernel.value(r.norm()); // |r| may differ by an ulp
+                ASSERT_NEAR(mls.N[p], n, 1e-13 * V * kernel.value(0.0));
+                const Vec<D> g = V * kernel.gradient(r);
+                for (int d = 0; d < D; ++d)
+                    ASSERT_NEAR(mls.dN[p][d], g[d], 1e-12 * (g.norm() + 1.0 / s.dx));
+                checked += mls.N[p] != 0.0;
+            }
+        EXPECT_GT(checked, t.num_particles()); // pairs inside the support were compared
+    }
+}
+
 // W of every pair, on request only (the solver's particle shifting reads it): the unweighted
 // kernel at the pair's distance, whatever the weighting, 0 in the skin.
 TYPED_TEST(MlsTest, KernelValuesOnRequest) {

@@ -193,7 +193,10 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::Morris, 0.0),
                       std::make_tuple(5.0, MlsDerivative::Full, ViscousOperator::MorrisNormalised,
                                       0.0),
-                      std::make_tuple(0.0, MlsDerivative::Full, ViscousOperator::Mls, 0.5)));
+                      std::make_tuple(0.0, MlsDerivative::Full, ViscousOperator::Mls, 0.5),
+                      // the plain-kernel baseline: its symmetric pair forces cancel in pairs
+                      std::make_tuple(0.0, MlsDerivative::Kernel, ViscousOperator::Mls, 0.0),
+                      std::make_tuple(5.0, MlsDerivative::Kernel, ViscousOperator::Morris, 0.0)));
 
 // Angular momentum: dL/dt = sum_i m_i (v-hat_i x v_i) since particles move with the MLS
 // interpolated velocity (10); the drift is a spatial interpolation error, O(h^2), not a time

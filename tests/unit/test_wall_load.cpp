@@ -37,11 +37,16 @@ CaseSpec tank_case(double jitter) {
 
 } // namespace
 
-TEST(WallLoad, IsMinusTheStressForceOnTheFluid) {
+class WallLoadOf : public ::testing::TestWithParam<MlsDerivative> {};
+
+TEST_P(WallLoadOf, IsMinusTheStressForceOnTheFluid) {
     // At rest (v = 0) the pairwise viscosity, the bulk viscosity and the push-out do nothing, so
     // m_i (a_i - g) is the stress term of (9) alone; jittered, so that nothing cancels by symmetry.
+    // With the plain-kernel baseline the stress term is its symmetric pair form.
     const CaseSpec spec = tank_case(0.2);
-    Sim2 sim = test::make_simulation<Sim2>(spec, test::spacing_settings(spec));
+    auto settings = test::spacing_settings(spec);
+    settings.mls.derivative = GetParam();
+    Sim2 sim = test::make_simulation<Sim2>(spec, settings);
     sim.evaluate_rates();
     const auto& ps = sim.particles();
     const Vec<2> g(0.0, -9.81);
@@ -59,6 +64,9 @@ TEST(WallLoad, IsMinusTheStressForceOnTheFluid) {
     // ... and the walls' loads are exactly the reaction: only the summation order differs.
     EXPECT_LT((on_fluid + on_walls).norm(), 1e-11 * weight);
 }
+
+INSTANTIATE_TEST_SUITE_P(MlsAndPlainKernel, WallLoadOf,
+                         ::testing::Values(MlsDerivative::Full, MlsDerivative::Kernel));
 
 TEST(WallLoad, FacesOfATankAtRestReadTheHydrostaticPressure) {
     const CaseSpec spec = tank_case(0.0);

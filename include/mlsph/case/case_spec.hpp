@@ -12,7 +12,9 @@ namespace mlsph {
 
 enum class KernelType { CubicSpline, WendlandC2, QuinticSpline };
 enum class MlsWeighting { Classical /* W, eq. (6) */, VolumeWeighted /* W_V, eq. (5) */ };
-enum class MlsDerivative { Full, Diffuse };
+/// Full and Diffuse: the MLS derivative variants. Kernel: the plain-kernel baseline, not MLS:
+/// N_j = V_j W_j, grad N_j = V_j grad W_j (docs/formulation.md, "The plain-kernel baseline").
+enum class MlsDerivative { Full, Diffuse, Kernel };
 enum class WallCondition { FreeSlip, NoSlip };
 enum class StabilisationMode { Stabilised, Paper };
 /// The viscous force: the paper's nested MLS gradients (stress (11) in momentum (9)), the

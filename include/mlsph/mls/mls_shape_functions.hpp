@@ -211,7 +211,11 @@ public:
         WStore* w_out = keep_kernel_values ? W.data() + b : nullptr;
         bool interpolated = false, ok = false;
         if constexpr (!std::is_same_v<Interp, NoInterpolation>) {
-            if (interp.at(i)) {
+            // The plain-kernel baseline moves a particle with its own value (SPH's dx/dt = v):
+            // its kernel sum is no interpolation (it does not reproduce a constant).
+            if (interp.at(i) && settings.derivative == MlsDerivative::Kernel) {
+                interp.value[static_cast<std::size_t>(i)] = interp.u[static_cast<std::size_t>(i)];
+            } else if (interp.at(i)) {
                 const std::vector<VecD>& u = interp.u;
                 ok = evaluate_point(
                     kernel, settings, table.row_size(i), r_of, v_of, N_out, dN.data() + b, dwr_out,
@@ -225,6 +229,71 @@ public:
                                 dN.data() + b, dwr_out, w_out, nullptr, nullptr, dwr_inv_unit_);
         fallback[static_cast<std::size_t>(i)] = ok ? 0 : 1;
         return ok;
+    }
+
+    /// The plain-kernel baseline (MlsDerivative::Kernel; not MLS, and whatever the weighting):
+    /// N_k(x) = V_k W(|x - x_k|), grad N_k(x) = V_k grad W, the SPH approximation whose gradient
+    /// the solver uses in the symmetric SPH form (docs/formulation.md, "The plain-kernel
+    /// baseline"). Neither sum_k N_k = 1 nor sum_k grad N_k = 0 holds where the support is not
+    /// full; there is no fit, so no fallback (always true). The outputs as evaluate_point's.
+    template <class Kernel, class DisplacementFn, class VolumeFn, class NT, class DNT, class DWT,
+              class WT, class FieldFn>
+    static bool evaluate_kernel_point(const Kernel& kernel, Index count, DisplacementFn&& r_of,
+                                      VolumeFn&& v_of, NT* N_out, DNT* dN_out, DWT* dwr_out,
+                                      WT* w_out, FieldFn&& u_of, VecD* u_out,
+                                      Real dwr_inv_unit) {
+        constexpr bool interpolate = !std::is_same_v<std::decay_t<FieldFn>, std::nullptr_t>;
+        // In blocks, as evaluate_point: the displacements gathered, then |r| four at a time
+        // (detail::sqrt_lanes) and the kernel element-wise, so that the loops vectorise.
+        constexpr Index cached = 256; // a multiple of L
+        alignas(64) Real rs[Dim][cached + L];
+        alignas(64) Real ds[cached + L];
+        VecD u = VecD::Zero();
+        for (Index b0 = 0; b0 < count; b0 += cached) {
+            const Index m = std::min(cached, count - b0);
+            const Index mp = (m + L - 1) / L * L;
+            for (Index k = 0; k < m; ++k) {
+                const VecD r = r_of(b0 + k); // x - x_k
+                Real r2 = 0.0;
+                for (int d = 0; d < Dim; ++d) {
+                    rs[d][k] = r[d];
+                    r2 += r[d] * r[d];
+                }
+                ds[k] = r2;
+            }
+            for (Index k = m; k < mp; ++k)
+                ds[k] = 0.0;
+            detail::sqrt_lanes(ds, ds, mp);
+            for (Index k = 0; k < m; ++k) {
+                const KernelSample ks = kernel.sample(ds[k]);
+                const Real V = v_of(b0 + k);
+                const Real n = static_cast<Real>(static_cast<NT>(V * ks.w));
+                if (N_out)
+                    N_out[b0 + k] = static_cast<NT>(n);
+                for (int d = 0; d < Dim; ++d)
+                    dN_out[b0 + k][d] = static_cast<std::decay_t<decltype(dN_out[0][0])>>(
+                        V * ks.dw_over_r * rs[d][k]);
+                if (dwr_out) {
+                    if constexpr (std::is_integral_v<DWT>) {
+                        // as evaluate_point: rounded half up, at least 1 inside, 0 beyond
+                        constexpr Real top = std::numeric_limits<DWT>::max();
+                        const Real c =
+                            std::min(top, std::max(1.0, -ks.dw_over_r * dwr_inv_unit + 0.5));
+                        dwr_out[b0 + k] = static_cast<DWT>(
+                            static_cast<std::int32_t>(ks.dw_over_r < 0.0 ? c : 0.0));
+                    } else {
+                        dwr_out[b0 + k] = static_cast<DWT>(ks.dw_over_r);
+                    }
+                }
+                if (w_out)
+                    w_out[b0 + k] = static_cast<WT>(ks.w);
+                if constexpr (interpolate)
+                    u += n * u_of(b0 + k);
+            }
+        }
+        if constexpr (interpolate)
+            *u_out = u;
+        return true;
     }
 
     /// Shape functions at an arbitrary point x of `count` nodes: r(k) = x - x_node(k) and
@@ -244,6 +313,9 @@ public:
                                FieldFn&& u_of = nullptr, VecD* u_out = nullptr,
                                Real dwr_inv_unit = 0.0) {
         constexpr bool interpolate = !std::is_same_v<std::decay_t<FieldFn>, std::nullptr_t>;
+        if (settings.derivative == MlsDerivative::Kernel)
+            return evaluate_kernel_point(kernel, count, r_of, v_of, N_out, dN_out, dwr_out, w_out,
+                                         u_of, u_out, dwr_inv_unit);
         const Real inv_h = 1.0 / kernel.h();
         const bool full = settings.derivative == MlsDerivative::Full;
         const bool vol = settings.weighting == MlsWeighting::VolumeWeighted;

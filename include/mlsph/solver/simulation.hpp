@@ -175,11 +175,15 @@ public:
         if (ps_.kind[w] == ParticleKind::Fluid || !active_[static_cast<std::size_t>(w)])
             return f; // an idle wall has no fluid within its support
         VecD own = VecD::Zero();
+        const bool plain = s_.mls.derivative == MlsDerivative::Kernel;
         for (PairIndex p = table_.begin(w); p < table_.end(w); ++p) {
             const Index j = table_.neighbors[p];
             if (ps_.kind[j] != ParticleKind::Fluid || mls_.dWr[p] == 0)
                 continue;
-            f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
+            if (plain) // the symmetric form of rates pass 2: the pair's force on j, reversed
+                f.noalias() += ps_.volume[w] * (stress_[j] * grad_N(p));
+            else
+                f.noalias() -= ps_.volume[j] * (stress_[j] * grad_N(table_.transposed(p, j)));
             own += grad_N(p);
         }
         f.noalias() += ps_.volume[w] * (stress_[w] * own);
@@ -731,6 +735,16 @@ private:
 
     template <bool Viscous>
     void rates() {
+        if (s_.mls.derivative == MlsDerivative::Kernel)
+            rate_passes<Viscous, true>();
+        else
+            rate_passes<Viscous, false>();
+    }
+
+    // Plain: the plain-kernel baseline (grad N_j(x_i) = V_j grad W_ij), whose momentum takes
+    // the symmetric SPH form (docs/formulation.md, "The plain-kernel baseline").
+    template <bool Viscous, bool Plain>
+    void rate_passes() {
         const Real h = s_.h;
         const Real alpha = s_.bulk_viscosity;
         // The viscous stress in (11) (nested MLS gradients) or the pairwise Morris term in pass 2.
@@ -816,6 +830,7 @@ private:
             VecD f = VecD::Zero(), gc = VecD::Zero();
             Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
             Real rate = 0.0; // Gershgorin bound of the dissipative terms' spectral radius, times m_i
+            [[maybe_unused]] VecD g_row = VecD::Zero(); // Plain: sum_j V_j grad N_i(x_j)
             const std::int32_t fi = ps_.fluid[i];
             const auto& eos = fluids_[fi].eos;
             const Real rho_i = ps_.density[i];
@@ -826,7 +841,14 @@ private:
                 const Index j = table_.neighbors[p];
                 // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
                 const VecD gn_ij = grad_N(table_.transposed(p, j));
-                f.noalias() -= ps_.volume[j] * (stress_[j] * gn_ij);
+                if constexpr (Plain) {
+                    // m_i dv_i/dt = sum_j V_i V_j (sigma_i + sigma_j) grad_i W_ij: the pair
+                    // forces are antisymmetric, as the consistent MLS gradients make them in (9)
+                    f.noalias() -= ps_.volume[j] * ((stress_[j] + stress_[i]) * gn_ij);
+                    g_row += ps_.volume[j] * gn_ij;
+                } else {
+                    f.noalias() -= ps_.volume[j] * (stress_[j] * gn_ij);
+                }
                 rate += stiff_[j] * gn_ij.norm();
                 if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
                     continue;
@@ -915,6 +937,8 @@ private:
                     diff += psi * ps_.volume[j] * (-r).dot(gw) * inv_r2;
                 }
             }
+            if constexpr (Plain) // sigma_i's share: |sum_j V_j grad N_i(x_j)| eta_i sum_k |grad N_k(x_i)|
+                rate += stiff_[i] / ps_.volume[i] * g_row.norm();
             acc_[i] = f / ps_.mass[i] + g_;
             dissipation_rate_[i] = static_cast<float>(rate / ps_.mass[i]);
             drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;

@@ -36,7 +36,8 @@ SENSORS = [("p_P1_9mm", "9 mm, top at 0.16 m"),
 
 # The stabilisation variants at H/dx = 40 (the first is the case file's run).
 STAB_VARIANTS = ["W-full", "W-full, no artificial viscosity",
-                 "W-full, no artificial viscosity, no density diffusion"]
+                 "W-full, no artificial viscosity, no density diffusion",
+                 "plain-kernel baseline (no MLS)"]
 EARLY = (2.6, 3.0)  # t* window of the experiment's impact peak, for the early mean
 
 
@@ -74,6 +75,11 @@ def runs():
                            sets4 + ["stabilisation.artificial_viscosity=0",
                                     "stabilisation.density_diffusion=0"],
                            n=n, T_end=IMPACT[1], variant=STAB_VARIANTS[2]))
+            # The same flow with the plain-kernel baseline (docs/formulation.md, Sec. 2): whether
+            # the late rise is the MLS formulation's or the model's.
+            out.append(Run("buchner", f"n{n}-kernel", CASE,
+                           sets4 + ['particles.mls_derivative="kernel"'], n=n, T_end=IMPACT[1],
+                           variant=STAB_VARIANTS[3]))
     return out
 
 
@@ -230,7 +236,7 @@ def analyse(rs, figdir):
         early = [row[4].split(" / ")[0] for row in stab_rows]
         stab_note = [
             "How much of the late rise is the stabilisation's dissipation (table 'Stabilisation "
-            f"at H/dx = 40'): on the target's face the reading reaches half the experiment's "
+            f"and the plain-kernel baseline at H/dx = 40'): on the target's face the reading reaches half the experiment's "
             f"peak at t* = {rises[0]} with the case file's artificial viscosity (alpha = 0.05), "
             f"{rises[1]} without it and {rises[2]} without the density diffusion too, against "
             f"{t_half_exp:.3f} measured; its mean over {EARLY[0]:g} <= t* <= {EARLY[1]:g} goes "
@@ -240,7 +246,13 @@ def analyse(rs, figdir):
             "face is still a third of the experiment's: most of the shortfall is not the "
             "dissipation's. The case file keeps the default alpha = 0.05, which the surge-front and "
             "hydrostatic cases run with too (choosing it here after seeing the readings would fit "
-            "the comparison)."]
+            "the comparison)."
+            + (f" The plain-kernel baseline (symmetric SPH momentum, no MLS fit) reaches half the "
+               f"peak at t* = {rises[3]}, with an early mean of {early[3]}: "
+               + ("it reads no closer to the experiment, so the late rise is not the MLS "
+                  "formulation's." if float(rises[3]) >= float(rises[0]) - 0.05 else
+                  "it rises earlier than the MLS runs, so part of the late rise is the MLS "
+                  "formulation's."))]
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
                             lambda r: [pct(e) for e in errors(r, ref)[:2]]
                             + [f"{plateau(*signal(r)):.3f}", fmt(corrections_per_step(r), 2)])
@@ -353,8 +365,8 @@ def analyse(rs, figdir):
                                       "t* at half the experiment's peak (sim / exp)"],
                              rows=extent_rows or [["none (runs without the extra faces)",
                                                    "", "", "", "", "", "", ""]]),
-                        dict(title="Stabilisation at H/dx = 40 (target's face; the variants "
-                                   f"run to t* = {IMPACT[1]:g})",
+                        dict(title="Stabilisation and the plain-kernel baseline at H/dx = 40 "
+                                   f"(target's face; the variants run to t* = {IMPACT[1]:g})",
                              columns=["variant", "time error", "value error",
                                       "t* at half the experiment's peak (sim / exp)",
                                       f"mean p* over {EARLY[0]:g} <= t* <= {EARLY[1]:g} (sim / exp)",

@@ -248,11 +248,14 @@ def analyse(rs, figdir):
             "hydrostatic cases run with too (choosing it here after seeing the readings would fit "
             "the comparison)."
             + (f" The plain-kernel baseline (symmetric SPH momentum, no MLS fit) reaches half the "
-               f"peak at t* = {rises[3]}, with an early mean of {early[3]}: "
-               + ("it reads no closer to the experiment, so the late rise is not the MLS "
-                  "formulation's." if float(rises[3]) >= float(rises[0]) - 0.05 else
-                  "it rises earlier than the MLS runs, so part of the late rise is the MLS "
-                  "formulation's."))]
+               f"peak at t* = {rises[3]} (MLS: {rises[0]}), with an early mean of {early[3]} "
+               f"(MLS: {early[0]}): "
+               + ("a standard SPH discretisation of the same model carries about the same early "
+                  "load on the face, so the shortfall is not the MLS formulation's."
+                  if abs(float(early[3]) - float(early[0]))
+                  < 0.1 * plateau(ref["time"], ref["P1"], EARLY) else
+                  "the two discretisations differ in the early load on the face by more than a "
+                  "tenth of the experiment's."))]
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
                             lambda r: [pct(e) for e in errors(r, ref)[:2]]
                             + [f"{plateau(*signal(r)):.3f}", fmt(corrections_per_step(r), 2)])

@@ -21,8 +21,8 @@ void report(benchmark::State& state, double instructions, int lanes, int flops_p
         benchmark::Counter(instructions, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
     state.counters["lanes"] = lanes;
     if (flops_per_lane > 0)
-        state.counters["flops"] = benchmark::Counter(instructions * lanes * flops_per_lane,
-                                                     benchmark::Counter::kIsRate);
+        state.counters["flops"] =
+            benchmark::Counter(instructions * lanes * flops_per_lane, benchmark::Counter::kIsRate);
 }
 
 constexpr int kInner = 1000;
@@ -130,7 +130,8 @@ BENCHMARK(div_ymm);
 static void core_limits_need_avx2_fma(benchmark::State& state) {
     for (auto _ : state) {
     }
-    state.SkipWithError("built without AVX2/FMA (the release preset's -march=native provides them)");
+    state.SkipWithError(
+        "built without AVX2/FMA (the release preset's -march=native provides them)");
 }
 BENCHMARK(core_limits_need_avx2_fma);
 #endif

@@ -148,22 +148,18 @@ public:
             }
             fmt::print(out_, "  walls              {:>9} particles  ({} layers)\n", wall_count,
                        wall_layers);
-            fmt::print(out_,
-                       "  dx {:g} m  h {:g} m  kernel {}  {}  mode {}  viscous operator {}\n",
-                       dx, sim.settings().h, Kernel::name,
-                       spec_.mls_derivative == MlsDerivative::Kernel
-                           ? std::string("plain-kernel baseline (no MLS)")
-                           : fmt::format("MLS {} / {} derivative",
-                                         spec_.mls_weighting == MlsWeighting::Classical ? "W"
-                                                                                        : "W_V",
-                                         spec_.mls_derivative == MlsDerivative::Full
-                                             ? "full"
-                                             : "diffuse"),
-                       spec_.stabilisation.mode == StabilisationMode::Paper ? "paper"
-                                                                            : "stabilised",
-                       spec_.viscous_operator == ViscousOperator::Mls      ? "mls"
-                       : spec_.viscous_operator == ViscousOperator::Morris ? "morris"
-                                                                           : "morris_normalised");
+            fmt::print(
+                out_, "  dx {:g} m  h {:g} m  kernel {}  {}  mode {}  viscous operator {}\n", dx,
+                sim.settings().h, Kernel::name,
+                spec_.mls_derivative == MlsDerivative::Kernel
+                    ? std::string("plain-kernel baseline (no MLS)")
+                    : fmt::format("MLS {} / {} derivative",
+                                  spec_.mls_weighting == MlsWeighting::Classical ? "W" : "W_V",
+                                  spec_.mls_derivative == MlsDerivative::Full ? "full" : "diffuse"),
+                spec_.stabilisation.mode == StabilisationMode::Paper ? "paper" : "stabilised",
+                spec_.viscous_operator == ViscousOperator::Mls      ? "mls"
+                : spec_.viscous_operator == ViscousOperator::Morris ? "morris"
+                                                                    : "morris_normalised");
             fmt::print(out_,
                        "  end time {:g} s  first dt {:.3e} s  estimated steps {:.0f}  estimated "
                        "memory {}  threads {}\n",

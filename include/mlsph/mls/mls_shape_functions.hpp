@@ -240,8 +240,7 @@ public:
               class WT, class FieldFn>
     static bool evaluate_kernel_point(const Kernel& kernel, Index count, DisplacementFn&& r_of,
                                       VolumeFn&& v_of, NT* N_out, DNT* dN_out, DWT* dwr_out,
-                                      WT* w_out, FieldFn&& u_of, VecD* u_out,
-                                      Real dwr_inv_unit) {
+                                      WT* w_out, FieldFn&& u_of, VecD* u_out, Real dwr_inv_unit) {
         constexpr bool interpolate = !std::is_same_v<std::decay_t<FieldFn>, std::nullptr_t>;
         // In blocks, as evaluate_point: the displacements gathered, then |r| four at a time
         // (detail::sqrt_lanes) and the kernel element-wise, so that the loops vectorise.

@@ -937,7 +937,8 @@ private:
                     diff += psi * ps_.volume[j] * (-r).dot(gw) * inv_r2;
                 }
             }
-            if constexpr (Plain) // sigma_i's share: |sum_j V_j grad N_i(x_j)| eta_i sum_k |grad N_k(x_i)|
+            // Plain: sigma_i's share, |sum_j V_j grad N_i(x_j)| eta_i sum_k |grad N_k(x_i)|
+            if constexpr (Plain)
                 rate += stiff_[i] / ps_.volume[i] * g_row.norm();
             acc_[i] = f / ps_.mass[i] + g_;
             dissipation_rate_[i] = static_cast<float>(rate / ps_.mass[i]);

@@ -547,3 +547,10 @@ INSTANTIATE_TEST_SUITE_P(CasesBad, BadCaseFile, ::testing::ValuesIn(load_bad_cas
                                      ch = '_';
                              return n;
                          });
+
+TEST(CaseReader, ThePlainKernelBaselineIsADerivativeChoice) {
+    const CaseSpec s = parse_case(minimal_case, "k.toml", {"particles.mls_derivative=\"kernel\""});
+    EXPECT_EQ(s.mls_derivative, MlsDerivative::Kernel);
+    EXPECT_THROW(parse_case(minimal_case, "x.toml", {"particles.mls_derivative=\"sph\""}),
+                 CaseError);
+}

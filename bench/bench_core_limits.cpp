@@ -27,98 +27,67 @@ void report(benchmark::State& state, double instructions, int lanes, int flops_p
 
 constexpr int kInner = 1000;
 
-void fma_ymm(benchmark::State& state) {
-    __m256d acc[kChains];
+// kChains independent chains x_k <- op(x_k), started at 2 + k in every lane.
+template <class V, class Set, class Op>
+void chains(benchmark::State& state, Set set, Op op, int lanes, int flops_per_lane) {
+    V x[kChains];
     for (int k = 0; k < kChains; ++k)
-        acc[k] = _mm256_set1_pd(1.0 + k);
-    const __m256d a = _mm256_set1_pd(0.999999), b = _mm256_set1_pd(1e-7);
+        x[k] = set(2.0 + k);
     for (auto _ : state) {
         for (int n = 0; n < kInner; ++n)
             for (int k = 0; k < kChains; ++k)
-                acc[k] = _mm256_fmadd_pd(acc[k], a, b);
+                x[k] = op(x[k]);
         for (int k = 0; k < kChains; ++k)
-            benchmark::DoNotOptimize(acc[k]);
+            benchmark::DoNotOptimize(x[k]);
     }
-    report(state, double(state.iterations()) * kInner * kChains, 4, 2);
+    report(state, double(state.iterations()) * kInner * kChains, lanes, flops_per_lane);
+}
+
+// x <- 0.999999 x + 1e-7 stays near its start; sqrt(sqrt(...)) tends to 1; 3 / (3 / x) = x: the
+// values stay normal numbers throughout.
+void fma_ymm(benchmark::State& state) {
+    const __m256d a = _mm256_set1_pd(0.999999), b = _mm256_set1_pd(1e-7);
+    chains<__m256d>(
+        state, [](double v) { return _mm256_set1_pd(v); },
+        [&](__m256d x) { return _mm256_fmadd_pd(x, a, b); }, 4, 2);
 }
 BENCHMARK(fma_ymm);
 
 void fma_scalar(benchmark::State& state) {
-    __m128d acc[kChains];
-    for (int k = 0; k < kChains; ++k)
-        acc[k] = _mm_set_sd(1.0 + k);
     const __m128d a = _mm_set_sd(0.999999), b = _mm_set_sd(1e-7);
-    for (auto _ : state) {
-        for (int n = 0; n < kInner; ++n)
-            for (int k = 0; k < kChains; ++k)
-                acc[k] = _mm_fmadd_sd(acc[k], a, b);
-        for (int k = 0; k < kChains; ++k)
-            benchmark::DoNotOptimize(acc[k]);
-    }
-    report(state, double(state.iterations()) * kInner * kChains, 1, 2);
+    chains<__m128d>(
+        state, [](double v) { return _mm_set_sd(v); },
+        [&](__m128d x) { return _mm_fmadd_sd(x, a, b); }, 1, 2);
 }
 BENCHMARK(fma_scalar);
 
-// sqrt(sqrt(...)) tends to 1 and c / (c / x) = x: the values stay normal numbers throughout.
 void sqrt_scalar(benchmark::State& state) {
-    __m128d x[kChains];
-    for (int k = 0; k < kChains; ++k)
-        x[k] = _mm_set_sd(2.0 + k);
-    for (auto _ : state) {
-        for (int n = 0; n < kInner; ++n)
-            for (int k = 0; k < kChains; ++k)
-                x[k] = _mm_sqrt_sd(x[k], x[k]);
-        for (int k = 0; k < kChains; ++k)
-            benchmark::DoNotOptimize(x[k]);
-    }
-    report(state, double(state.iterations()) * kInner * kChains, 1, 0);
+    chains<__m128d>(
+        state, [](double v) { return _mm_set_sd(v); }, [](__m128d x) { return _mm_sqrt_sd(x, x); },
+        1, 0);
 }
 BENCHMARK(sqrt_scalar);
 
 void sqrt_ymm(benchmark::State& state) {
-    __m256d x[kChains];
-    for (int k = 0; k < kChains; ++k)
-        x[k] = _mm256_set1_pd(2.0 + k);
-    for (auto _ : state) {
-        for (int n = 0; n < kInner; ++n)
-            for (int k = 0; k < kChains; ++k)
-                x[k] = _mm256_sqrt_pd(x[k]);
-        for (int k = 0; k < kChains; ++k)
-            benchmark::DoNotOptimize(x[k]);
-    }
-    report(state, double(state.iterations()) * kInner * kChains, 4, 0);
+    chains<__m256d>(
+        state, [](double v) { return _mm256_set1_pd(v); },
+        [](__m256d x) { return _mm256_sqrt_pd(x); }, 4, 0);
 }
 BENCHMARK(sqrt_ymm);
 
 void div_scalar(benchmark::State& state) {
-    __m128d x[kChains];
-    for (int k = 0; k < kChains; ++k)
-        x[k] = _mm_set_sd(2.0 + k);
     const __m128d c = _mm_set_sd(3.0);
-    for (auto _ : state) {
-        for (int n = 0; n < kInner; ++n)
-            for (int k = 0; k < kChains; ++k)
-                x[k] = _mm_div_sd(c, x[k]);
-        for (int k = 0; k < kChains; ++k)
-            benchmark::DoNotOptimize(x[k]);
-    }
-    report(state, double(state.iterations()) * kInner * kChains, 1, 1);
+    chains<__m128d>(
+        state, [](double v) { return _mm_set_sd(v); }, [&](__m128d x) { return _mm_div_sd(c, x); },
+        1, 1);
 }
 BENCHMARK(div_scalar);
 
 void div_ymm(benchmark::State& state) {
-    __m256d x[kChains];
-    for (int k = 0; k < kChains; ++k)
-        x[k] = _mm256_set1_pd(2.0 + k);
     const __m256d c = _mm256_set1_pd(3.0);
-    for (auto _ : state) {
-        for (int n = 0; n < kInner; ++n)
-            for (int k = 0; k < kChains; ++k)
-                x[k] = _mm256_div_pd(c, x[k]);
-        for (int k = 0; k < kChains; ++k)
-            benchmark::DoNotOptimize(x[k]);
-    }
-    report(state, double(state.iterations()) * kInner * kChains, 4, 1);
+    chains<__m256d>(
+        state, [](double v) { return _mm256_set1_pd(v); },
+        [&](__m256d x) { return _mm256_div_pd(c, x); }, 4, 1);
 }
 BENCHMARK(div_ymm);
 

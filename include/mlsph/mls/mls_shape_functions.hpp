@@ -231,6 +231,16 @@ public:
         return ok;
     }
 
+    /// The fixed-point code of (dW/dr)/r: -dwr * inv_unit rounded half up (truncation of
+    /// c + 0.5 >= 0), at least 1 inside the support (dwr < 0 for a monotone kernel), 0 in the
+    /// skin (dwr = +0); selects, no branch (the skin pairs are scattered through a row).
+    template <class DWT>
+    static DWT encode_dwr(Real dwr, Real inv_unit) {
+        constexpr Real top = std::numeric_limits<DWT>::max();
+        const Real c = std::min(top, std::max(1.0, -dwr * inv_unit + 0.5));
+        return static_cast<DWT>(static_cast<std::int32_t>(dwr < 0.0 ? c : 0.0));
+    }
+
     /// The plain-kernel baseline (MlsDerivative::Kernel; not MLS, and whatever the weighting):
     /// N_k(x) = V_k W(|x - x_k|), grad N_k(x) = V_k grad W, the SPH approximation whose gradient
     /// the solver uses in the symmetric SPH form (docs/formulation.md, "The plain-kernel
@@ -274,12 +284,7 @@ public:
                         V * ks.dw_over_r * rs[d][k]);
                 if (dwr_out) {
                     if constexpr (std::is_integral_v<DWT>) {
-                        // as evaluate_point: rounded half up, at least 1 inside, 0 beyond
-                        constexpr Real top = std::numeric_limits<DWT>::max();
-                        const Real c =
-                            std::min(top, std::max(1.0, -ks.dw_over_r * dwr_inv_unit + 0.5));
-                        dwr_out[b0 + k] = static_cast<DWT>(
-                            static_cast<std::int32_t>(ks.dw_over_r < 0.0 ? c : 0.0));
+                        dwr_out[b0 + k] = encode_dwr<DWT>(ks.dw_over_r, dwr_inv_unit);
                     } else {
                         dwr_out[b0 + k] = static_cast<DWT>(ks.dw_over_r);
                     }
@@ -391,15 +396,8 @@ public:
             const Index mp = (m + L - 1) / L * L;
             if (dwr_out) {
                 if constexpr (std::is_integral_v<DWT>) {
-                    constexpr Real top = std::numeric_limits<DWT>::max();
-                    // dws < 0 inside the support (a monotone kernel), +0 in the skin: round half
-                    // up (truncation of c + 0.5 >= 0), at least 1 inside; selects, no branch
-                    // (the skin pairs are scattered through the row: a branch mispredicts).
-                    for (Index k = 0; k < m; ++k) {
-                        const Real c = std::min(top, std::max(1.0, -dws[k] * dwr_inv_unit + 0.5));
-                        const Real z = dws[k] < 0.0 ? c : 0.0;
-                        dwr_out[b0 + k] = static_cast<DWT>(static_cast<std::int32_t>(z));
-                    }
+                    for (Index k = 0; k < m; ++k)
+                        dwr_out[b0 + k] = encode_dwr<DWT>(dws[k], dwr_inv_unit);
                 } else {
                     for (Index k = 0; k < m; ++k)
                         dwr_out[b0 + k] = static_cast<DWT>(dws[k]);

@@ -5,8 +5,9 @@ import tomllib
 
 import numpy as np
 
-from .common import (OPT, ROOT, Run, check, corrections_per_step, fmt, pct, plt, read_reference,
-                     run_status, save_figure, target_below, variant_rows, variant_runs, wall_time)
+from .common import (OPT, ROOT, Run, check, corrections_per_step, fmt, observed_order, pct, plt,
+                     read_reference, run_status, save_figure, target_below, variant_rows,
+                     variant_runs, wall_time)
 
 TITLE = "Wall pressure at P1 (Buchner 2002, Marrone et al. 2011)"
 IMPLEMENTED = True
@@ -215,6 +216,26 @@ def analyse(rs, figdir):
                                 f"{plateau(*signal(r, column)):.3f}",
                                 f"{rise_time(*signal(r, column), 0.5 * pe):.3f} / {t_half_exp:.3f}"])
     ns = [r.meta["n"] for r in main]
+    # Self-convergence on the target's face: the whole signal after first contact (mean
+    # difference between successive resolutions on the 2 ms rows), the rise time and the
+    # plateau mean, with the observed order of their successive differences.
+    conv_rows = []
+    if len(main) >= 3 and all(b.meta["n"] == 2 * a.meta["n"] for a, b in zip(main, main[1:])):
+        tt = np.arange(IMPACT[0], min(r.reached() * TS for r in main[:3]), 0.002 * TS)
+        sig = [np.interp(tt, *signal(r)) for r in main[:3]]
+        level = 0.5 * peak(ref["time"], ref["P1"])[1]
+        quantities = [
+            (f"P1 over {IMPACT[0]:g} <= t* <= {tt[-1]:.2f} (mean abs difference)", None),
+            ("t* at half the experiment's peak", [rise_time(*signal(r), level) for r in main[:3]]),
+            (f"mean p* over {PLATEAU[0]:g} <= t* <= {PLATEAU[1]:g}",
+             [plateau(*signal(r)) for r in main[:3]])]
+        for what, q in quantities:
+            if q is None:
+                d1, d2 = (float(np.mean(np.abs(a - b))) for a, b in zip(sig, sig[1:]))
+            else:
+                d1, d2 = abs(q[0] - q[1]), abs(q[1] - q[2])
+            conv_rows.append([what, " / ".join(fmt(n) for n in ns[:3]), fmt(d1), fmt(d2),
+                              fmt(observed_order(d1, d2))])
     # The stabilisation's share of the late rise, on the target's face.
     stab_rows = []
     for v in STAB_VARIANTS:
@@ -355,6 +376,12 @@ def analyse(rs, figdir):
                                       f"mean p* over {PLATEAU[0]:g} <= t* <= {PLATEAU[1]:g} "
                                       "(sim / exp)", "wall corrections per step", "run",
                                       "wall time [s]"], rows=rows),
+                        dict(title="Self-convergence on the target's face (differences "
+                                   "between successive resolutions)",
+                             columns=["quantity", "H/dx", "coarse - middle", "middle - fine",
+                                      "observed order"],
+                             rows=conv_rows or [["none (needs three resolutions, each twice "
+                                                 "the last)", "", "", "", ""]]),
                         dict(title="P1 from the wall load (wall-force sensor, same face)",
                              columns=["H/dx", "peak t* (sim)", "time error", "peak p* (sim)",
                                       "value error"],

@@ -6,7 +6,8 @@ import tomllib
 
 import numpy as np
 
-from .common import OPT, ROOT, Run, check, fmt, observed_order, plt, run_status, save_figure, wall_time
+from .common import (OPT, ROOT, Run, check, fmt, observed_order, plt, run_status, save_figure,
+                     variant_runs, variants, wall_time)
 
 TITLE = "Rayleigh-Taylor instability (density ratio 1.8, Re = 420)"
 IMPLEMENTED = True
@@ -43,8 +44,10 @@ def runs():
     out = [Run("rayleightaylor", f"n{n}", CASE, [f"particles.spacing={1.0 / n:.10g}",
                                                   f"time.end={T:g}"], n=n, T_end=T, variant="")
            for n, T in resolutions()]
-    if not OPT.quick:  # what the density re-initialisation of the case file does
+    if not OPT.quick:  # the MLS variants at the coarsest resolution; the re-initialisation's share
         n, T = resolutions()[0]
+        out += variant_runs("rayleightaylor", f"n{n}", CASE, [f"particles.spacing={1.0 / n:.10g}",
+                                                               f"time.end={T:g}"], n=n, T_end=T)
         out.append(Run("rayleightaylor", f"n{n}-noreinit", CASE,
                        [f"particles.spacing={1.0 / n:.10g}", f"time.end={T:g}",
                         "stabilisation.density_reinit_interval=0"], n=n, T_end=T,
@@ -71,11 +74,14 @@ def tips(run):
 
 def analyse(rs, figdir):
     main = sorted([r for r in rs if not r.meta["variant"]], key=lambda r: r.meta["n"])
+    mls = {lab for lab, _, _ in variants()}
     rows, tp = [], {}
     for r in sorted(rs, key=lambda r: (r.meta["variant"], r.meta["n"])):
         s = r.summary()
         key = r.meta["variant"] or r.meta["n"]
         tp[key] = a = tips(r)
+        if r.meta["variant"] in mls:  # in the variants' own table below
+            continue
         at = lambda t: a[np.argmin(np.abs(a[:, 0] - t))]
         rows.append([f"1/{r.meta['n']}" + (f", {r.meta['variant']}" if r.meta["variant"] else ""),
                      fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
@@ -91,6 +97,27 @@ def analyse(rs, figdir):
             for k, lab in ((0, "bubble"), (1, "spike")):
                 d1, d2 = abs(vals[0][k] - vals[1][k]), abs(vals[1][k] - vals[2][k])
                 conv.append([f"{t:g}", lab, fmt(d1), fmt(d2), fmt(observed_order(d1, d2))])
+    # The MLS variants at the coarsest resolution (the case file's W-full is the main run there),
+    # against the finest W-full run: the tips at t = 3 and 5, the times the self-convergence
+    # table measures.
+    var_rows = []
+    if ns and len(ns) >= 3:
+        fine = tp[ns[-1]]
+        at = lambda a, t: a[np.argmin(np.abs(a[:, 0] - t)), 1:]
+        for lab, _, _ in variants():
+            r = next((r for r in rs if r.meta["n"] == ns[0] and
+                      (r.meta["variant"] or "W-full") == lab), None)
+            if r is None:
+                continue
+            a = tp[r.meta["variant"] or r.meta["n"]]
+            d = [abs(at(a, t)[k] - at(fine, t)[k]) for t in (3.0, 5.0) for k in (0, 1)
+                 if t <= r.reached() + 1e-9]
+            var_rows.append([lab, f"1/{ns[0]}"]
+                            + [f"{at(a, t)[0]:.3f} / {at(a, t)[1]:.3f}"
+                               if t <= r.reached() + 1e-9 else "—" for t in (3.0, 5.0)]
+                            + [fmt(float(np.mean(d))) if len(d) == 4 else "—",
+                               f"{mean_height(r):.3f}", run_status(r.summary()),
+                               wall_time(r.summary())])
     p = plt()
     fig, ax = p.subplots(figsize=(7, 4.5))
     for n in ns:
@@ -138,7 +165,14 @@ def analyse(rs, figdir):
                              rows=rows),
                         dict(title="Self-convergence (differences between successive resolutions)",
                              columns=["t", "tip", "1/25 - 1/50", "1/50 - 1/100", "observed order"],
-                             rows=conv)],
+                             rows=conv),
+                        dict(title=f"MLS variants at dx = 1/{ns[0] if ns else 25} (difference: "
+                                   "mean over the bubble and the spike at t = 3 and 5 of "
+                                   "abs(y - y of the finest W-full run))",
+                             columns=["variant", "dx", "t = 3 bubble / spike",
+                                      "t = 5 bubble / spike", "difference",
+                                      "mean y of the fluid (end)", "run", "wall time [s]"],
+                             rows=var_rows)],
                 targets=targets, checks=checks,
                 notes=["No published bubble or spike positions were at hand "
                        "(/work/shared/data/analytic-benchmarks.md), so the comparison is the "

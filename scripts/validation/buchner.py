@@ -11,6 +11,9 @@ from .common import (OPT, ROOT, Run, check, corrections_per_step, fmt, observed_
 
 TITLE = "Wall pressure at P1 (Buchner 2002, Marrone et al. 2011)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("time error", "value error")
 CASE = "cases/buchner.toml"
 H, G, RHO = 0.6, 9.81, 1000.0
 TS = math.sqrt(G / H)          # t* = t sqrt(g/H)

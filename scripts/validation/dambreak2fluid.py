@@ -6,6 +6,9 @@ from .common import (OPT, Run, check, fmt, observed_order, plt, save_figure, var
 
 TITLE = "Two-fluid dam break: fronts and the time they meet (convergence)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("difference [s]",)
 CASE = "cases/dambreak2fluid.toml"
 T_END = 0.45  # s: the fronts meet near 0.37 s
 # Fast variant (dx = 0.08 m): measured meeting time 0.369 s (this script, --quick). Without a

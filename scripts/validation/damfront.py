@@ -9,6 +9,9 @@ from .common import (OPT, Run, check, corrections_per_step, fmt, observed_order,
 
 TITLE = "Dam break surge front (Martin & Moyce 1952, Koshizuka & Oka 1996)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("error vs K&O", "error vs M&M")
 CASE = "cases/damfront.toml"
 A, G = 1.0, 9.81
 T_SCALE = math.sqrt(2 * G / A)   # T = t sqrt(2 g / a)

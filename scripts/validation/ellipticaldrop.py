@@ -6,6 +6,9 @@ from .common import (OPT, Run, check, fmt, order_rows, pct, plt, run_status, sav
 
 TITLE = "Elliptical drop (Monaghan 1994)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("error",)
 CASE = "cases/ellipticaldrop.toml"
 T_END = 0.0076
 A0 = 100.0

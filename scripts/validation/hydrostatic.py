@@ -8,6 +8,9 @@ from .common import (OPT, Run, check, fmt, order_rows, pct, plt, save_figure, ta
 
 TITLE = "Hydrostatic tank (Adami, Hu & Adams 2012)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("L2 pressure error", "max speed / sqrt(gH)")
 CASE = "cases/hydrostatic.toml"
 H, G, RHO = 0.9, 9.81, 1000.0
 SETTLE = 1.0            # s: the pressure error is taken over the frames after this time

@@ -8,6 +8,9 @@ from .common import (OPT, Run, check, fmt, order_rows, pct, plt, run_status, sav
 
 TITLE = "Start-up plane Poiseuille flow (Morris, Fox & Zhu 1997)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("steady L2 error",)
 CASE = "cases/poiseuille.toml"
 D, NU, F = 1.0e-3, 1.0e-6, 2.0e-4
 UMAX = F * D * D / (8 * NU)

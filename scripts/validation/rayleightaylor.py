@@ -11,6 +11,9 @@ from .common import (OPT, ROOT, Run, check, fmt, observed_order, plt, run_status
 
 TITLE = "Rayleigh-Taylor instability (density ratio 1.8, Re = 420)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("difference",)
 CASE = "cases/rayleightaylor.toml"
 T_END = 15.0
 A0 = 0.15  # initial amplitude of the interface y = 1 - A0 sin(2 pi x)

@@ -29,6 +29,111 @@ def _table(t):
     return out + [""]
 
 
+VARIANTS = ["W-full", "W-diffuse", "WV-full", "WV-diffuse"]
+# The work-precision benchmark's names of the same variants (scripts/bench, docs/performance.md).
+BENCH_NAMES = {"W-full": "full-W", "W-diffuse": "diffuse-W", "WV-full": "full-WV",
+               "WV-diffuse": "diffuse-WV"}
+
+
+def _number(cell):
+    """A table cell's value ('9.62 %' -> 9.62), or None for a cell without one."""
+    try:
+        return float(cell.replace("%", "").strip())
+    except ValueError:
+        return None
+
+
+def _variant_table(lines):
+    """The MLS-variants table of a case section's lines: (columns, {variant: cells})."""
+    for k, ln in enumerate(lines):
+        if ln.startswith("*MLS variants") or ln.startswith("*Variants at"):
+            cols = [c.strip() for c in lines[k + 2].strip().strip("|").split("|")]
+            rows = {}
+            for row in lines[k + 4:]:
+                if not row.startswith("|"):
+                    break
+                cells = [c.strip() for c in row.strip().strip("|").split("|")]
+                rows.setdefault(cells[0], cells)  # the first row of a variant: its coarsest
+            return cols, rows
+    return None, {}
+
+
+def _bench_costs():
+    """Cost of each variant relative to W-full, per a/dx, from the work-precision CSV."""
+    import csv
+    path = os.path.join(ROOT, "docs", "performance", "work_precision.csv")
+    if not os.path.exists(path):
+        return path, {}, set()
+    with open(path) as f:
+        rows = [r for r in csv.DictReader(f) if r.get("exit_code", "0") == "0"]
+    cost = {(r["variant"], r["a_over_dx"]): float(r["us_per_particle_step"]) for r in rows}
+    ratios = {}
+    for v, b in BENCH_NAMES.items():
+        ratios[v] = {n: cost[(b, n)] / cost[("full-W", n)] for (bv, n) in cost
+                     if bv == b and ("full-W", n) in cost}
+    return path, ratios, {r["commit"] for r in rows}
+
+
+def _variant_comparison(sections, cases):
+    """The section that sets the four MLS variants side by side over the cases: each case's
+    error measures (VARIANT_MEASURES of its module) read from its own variants table below, and
+    the cost per particle-step from the work-precision benchmark."""
+    L = ["## The MLS variants across the cases", "",
+         "The W and W_V weightings and the full and diffuse derivatives, from each case's "
+         "'MLS variants' table below (the first row of each variant, at the case's coarsest "
+         "resolution; smaller is better in every column). The wall times of those tables come "
+         "from a shared machine, so the cost is taken from the work-precision benchmark instead.",
+         "", "| case | measure | " + " | ".join(VARIANTS) + " | smallest |",
+         "|---|---|" + "---|" * len(VARIANTS) + "---|"]
+    wins = {"full": 0, "diffuse": 0, "tie": 0}
+    wv_gap = []  # relative W / W_V differences at the same derivative
+    for c in cases:
+        m = importlib.import_module("validation." + c)
+        cols, rows = _variant_table(sections.get(c, []))
+        if not cols or not all(v in rows for v in VARIANTS):
+            continue
+        for what in getattr(m, "VARIANT_MEASURES", ()):
+            if what not in cols:
+                continue
+            k = cols.index(what)
+            cells = [rows[v][k] for v in VARIANTS]
+            vals = [_number(x) for x in cells]
+            if any(v is None for v in vals):
+                continue
+            best = min(vals)
+            L.append(f"| {m.TITLE.split(' (')[0]} | {what} | " + " | ".join(cells) + " | "
+                     + ", ".join(v for v, x in zip(VARIANTS, vals) if x == best) + " |")
+            for full, diff in ((vals[0], vals[1]), (vals[2], vals[3])):
+                wins["tie" if full == diff else "full" if full < diff else "diffuse"] += 1
+            for w, wv in ((vals[0], vals[2]), (vals[1], vals[3])):
+                if max(w, wv) > 0:
+                    wv_gap.append((abs(w - wv) / max(w, wv), f"{m.TITLE.split(' (')[0]}, {what}"))
+    L.append("")
+    path, ratios, commits = _bench_costs()
+    n = sum(wins.values())
+    text = []
+    if n:
+        text.append(f"Full against diffuse derivative, same weighting, over {n} comparisons: "
+                    f"the full derivative has the smaller error in {wins['full']}, the diffuse "
+                    f"in {wins['diffuse']}, the same figure in {wins['tie']}.")
+    if wv_gap:
+        gaps = sorted(wv_gap)
+        text.append(f"W against W_V, same derivative, over {len(gaps)} comparisons: the errors "
+                    f"differ by a median {100 * gaps[len(gaps) // 2][0]:.1f} % of the larger, at "
+                    f"most {100 * gaps[-1][0]:.1f} % ({gaps[-1][1]}); the weightings differ only "
+                    "through V_j = m_j / rho_j.")
+    if ratios.get("W-diffuse"):
+        def span(v):
+            r = sorted(ratios[v].values())
+            return f"{r[0]:.3f} to {r[-1]:.3f}" if len(r) > 1 else f"{r[0]:.3f}"
+        text.append("Cost per particle-step relative to W-full (the surge-front dam break at "
+                    f"a/dx = {', '.join(sorted(ratios['W-diffuse'], key=float))}, 2 threads, "
+                    f"`{os.path.relpath(path, ROOT)}` of `scripts/bench --suite work-precision`, "
+                    f"commit{'s' if len(commits) > 1 else ''} {', '.join(sorted(commits))}): "
+                    + "; ".join(f"{v} {span(v)}" for v in VARIANTS[1:] if ratios.get(v)) + ".")
+    return L + [" ".join(text), ""] if text else L
+
+
 def _met(t):
     """The 'met' cell of a target: yes, or no with the target's note."""
     return "yes" if t["met"] else "no" + (": " + t["note"] if t["note"] else "")
@@ -95,8 +200,9 @@ def write(path, figdir, cases):
          f"{' (with uncommitted changes)' if _git('status', '--porcelain', '--untracked-files=no', '--', '.', ':!docs/validation.md', ':!docs/validation') else ''}, "
          f"written {datetime.date.today().isoformat()} on {platform.machine()} with "
          f"{os.cpu_count()} cores;",
-         "- the runs were made at commit" + ("s " if len(commits) > 1 else " ")
-         + ", ".join(f"`{c}`" for c in sorted(commits)) + " (the checkout's HEAD when each run "
+         ("- the runs were made at commit" + ("s " if len(commits) > 1 else " ")
+          + ", ".join(f"`{c}`" for c in sorted(commits)) if commits else
+          "- no run of this report is in its output directory") + " (the checkout's HEAD when each run "
          "started: a run made with `--binary` ran that binary, whatever it was built from; a "
          "finished run is reused while its case file and overrides are unchanged; `--force` "
          "reruns everything);",
@@ -134,34 +240,40 @@ def write(path, figdir, cases):
             L.append(f"| {m.TITLE} | {r['ran']} | {t['what']}: {t['target']} | {t['value']} | "
                      f"{_met(t)} |")
     L.append("")
+    sections = {c: _section(c, results.get(c), old_sections, rel_fig) for c in cases}
+    L += _variant_comparison(sections, cases)
     for c in cases:
-        m = importlib.import_module("validation." + c)
-        r = results.get(c)
-        if r is None and c in old_sections and m.IMPLEMENTED:
-            L += old_sections[c]
-            continue
-        L += [f"## {m.TITLE}", ""]
-        if r is None:
-            L += [m.NOT_RUN if hasattr(m, "NOT_RUN") else
-                  ("Not implemented yet." if not m.IMPLEMENTED else "Not run in this report."), ""]
-            continue
-        L += ["**Set-up.** " + r["setup"], "", f"**Ran:** {r['ran']} ({r['mode']} mode).", ""]
-        if r.get("skipped"):
-            L += ["**Not run** (over the CPU budget given to this report, `--budget`): "
-                  + "; ".join(r["skipped"]) + ".", ""]
-        if r.get("stopped"):
-            L += ["**Runs that stopped themselves** (exit code 3, the solver's diagnosis):", ""]
-            L += [f"- {s}" for s in r["stopped"]] + [""]
-        for f in r["figures"]:
-            L += [f"![{c}]({rel_fig}/{f})", ""]
-        for t in r["tables"]:
-            L += _table(t)
-        if r["targets"]:
-            L += ["*Targets*", "", "| target | value | met |", "|---|---|---|"]
-            for t in r["targets"]:
-                L.append(f"| {t['what']}: {t['target']} | {t['value']} | {_met(t)} |")
-            L.append("")
-        for n in r["notes"]:
-            L += [n, ""]
+        L += sections[c]
     with open(path, "w") as f:
         f.write("\n".join(L))
+
+
+def _section(c, r, old_sections, rel_fig):
+    """The lines of case c's section: from its result, or as the previous report had it."""
+    m = importlib.import_module("validation." + c)
+    if r is None and c in old_sections and m.IMPLEMENTED:
+        return old_sections[c]
+    L = [f"## {m.TITLE}", ""]
+    if r is None:
+        return L + [m.NOT_RUN if hasattr(m, "NOT_RUN") else
+                    ("Not implemented yet." if not m.IMPLEMENTED else "Not run in this report."),
+                    ""]
+    L += ["**Set-up.** " + r["setup"], "", f"**Ran:** {r['ran']} ({r['mode']} mode).", ""]
+    if r.get("skipped"):
+        L += ["**Not run** (over the CPU budget given to this report, `--budget`): "
+              + "; ".join(r["skipped"]) + ".", ""]
+    if r.get("stopped"):
+        L += ["**Runs that stopped themselves** (exit code 3, the solver's diagnosis):", ""]
+        L += [f"- {s}" for s in r["stopped"]] + [""]
+    for f in r["figures"]:
+        L += [f"![{c}]({rel_fig}/{f})", ""]
+    for t in r["tables"]:
+        L += _table(t)
+    if r["targets"]:
+        L += ["*Targets*", "", "| target | value | met |", "|---|---|---|"]
+        for t in r["targets"]:
+            L.append(f"| {t['what']}: {t['target']} | {t['value']} | {_met(t)} |")
+        L.append("")
+    for n in r["notes"]:
+        L += [n, ""]
+    return L

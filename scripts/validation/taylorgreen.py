@@ -8,6 +8,9 @@ from .common import (OPT, Run, check, fmt, order_rows, pct, plt, run_status, sav
 
 TITLE = "Taylor-Green vortex (Re = 100, periodic, perturbed lattice)"
 IMPLEMENTED = True
+# The columns of this case's MLS-variants table that measure its error (smaller is better):
+# the report's cross-case comparison of the variants reads them.
+VARIANT_MEASURES = ("L1 velocity error", "decay rate error")
 CASE = "cases/taylorgreen.toml"
 RE, U = 100.0, 1.0
 B = -8 * math.pi ** 2 / RE

@@ -17,3 +17,7 @@ foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseui
       --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/full)
   set_tests_properties(validation.${c} PROPERTIES LABELS "validation" TIMEOUT 86400)
 endforeach()
+
+# The report's own logic (scripts/validation/report.py), on synthetic sections.
+add_test(NAME validation_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)
+set_tests_properties(validation_report PROPERTIES LABELS "case")

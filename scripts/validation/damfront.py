@@ -94,6 +94,18 @@ def analyse(rs, figdir):
     for (a, b, d1), (_, c, d2) in zip(diffs, diffs[1:]):
         order_rows.append([f"{a:g} / {b:g} / {c:g}", fmt(d1), fmt(d2),
                            fmt(observed_order(d1, d2, b / a))])
+    # Where the error is: each experimental point at the target's resolution (or the finest).
+    tr = ([r for r in main if r.meta["adx"] == 50] or main[-1:])[0]
+    T, Z = front(tr)
+    point_rows, ko_diff = [], []
+    for name, ref in (("Martin & Moyce", mm), ("Koshizuka & Oka", ko)):
+        for Te, Ze in zip(ref["T"], ref["Z"]):
+            if 0 < Te <= min(T_CMP, T[-1]):
+                zs = float(np.interp(Te, T, Z))
+                point_rows.append([name, f"{Te:.3f}", f"{Ze:.3f}", f"{zs:.3f}",
+                                   f"{100 * (zs - Ze) / Ze:+.1f} %"])
+                if ref is ko:
+                    ko_diff.append((Te, (zs - Ze) / Ze))
     # the MLS variants at the coarsest resolution
     var_rows = variant_rows([r for r in rs if r.meta["adx"] == res[0]], "adx",
                             lambda r: [pct(errors(r, mm)[0]), pct(errors(r, ko)[0])])
@@ -166,9 +178,17 @@ def analyse(rs, figdir):
                  + f", at a/dx = {res[0]:g}). The error against K&O is "
                  + "; ".join(f"{pct(errors(r, ko)[0])} ({r.meta['variant']})" for r in shifted)
                  + ".")
-    notes.append("The experimental fronts start late: the gate is lifted in a finite time in both "
-                 "experiments, while the computation releases the column at once. This is a "
-                 "limit of the comparison, not fitted away (no time shift).")
+    gate = ("The gate is lifted in a finite time in both experiments, while the computation "
+            "releases the column at once, so the experimental fronts start late; no time shift is "
+            "applied for it.")
+    if len(ko_diff) >= 2:
+        gate += (f" That is not where most of the error is: at a/dx = {tr.meta['adx']:g} the "
+                 f"computed front is {100 * ko_diff[0][1]:+.1f} % off Koshizuka & Oka at "
+                 f"T = {ko_diff[0][0]:.2f} and {100 * ko_diff[-1][1]:+.1f} % at "
+                 f"T = {ko_diff[-1][0]:.2f} (table 'Front at each experimental point'): the "
+                 "difference grows with T, as a faster front's does, where a late start alone "
+                 "would give a difference that shrinks relative to the distance run.")
+    notes.append(gate)
     setup = (f"Column a x 2a, a = 1 m, against the left wall of a tank 4a long (walls left, right, "
              f"bottom; free slip), water rho0 = 1000 kg/m3, c0 = 62.6 m/s = 10 sqrt(2 g 2a), "
              f"Wendland C2, h = 1.3 dx, default stabilised mode with particle shifting A = 1. Front: the largest x of a fluid "
@@ -183,6 +203,11 @@ def analyse(rs, figdir):
                               "error vs M&M", "error vs K&O", "wall time [s]"], rows=rows),
                 dict(title="Self-convergence of the front curve (mean |Z_coarse - Z_fine| over 0.2 <= T <= 3)",
                      columns=["a/dx", "diff coarse", "diff fine", "observed order"], rows=order_rows),
+                dict(title=f"Front at each experimental point (a/dx = {tr.meta['adx']:g}; "
+                           "difference relative to the experiment, positive: the computed front "
+                           "leads)",
+                     columns=["experiment", "T", "Z (exp)", "Z (sim)", "difference"],
+                     rows=point_rows),
                 dict(title=f"MLS variants at a/dx = {res[0]:g} (to T = 3)",
                      columns=["variant", "a/dx", "error vs M&M", "error vs K&O", "run", "wall time [s]"],
                      rows=var_rows)],

@@ -367,7 +367,7 @@ def analyse(rs, figdir):
              "fixed before the comparison. On the target's face both sensors read far below the "
              "experiment in the impact window, and they agree with each other, so the shortfall "
              "is not the Shepard rule's. It is where the computed load is carried: the layer "
-             "that reaches the wall is thin, " + tongue(main[0]) + ", and the pressure it "
+             "that reaches the wall is thin, " + tongue(main[-1]) + ", and the pressure it "
              "raises is concentrated below the face (0.13 <= y <= 0.16 m; the wall-pressure "
              "figure), while the 9 cm face, which reaches down to 0.07 m, reads close to the "
              "experiment (the sensor-extent table)."] + stab_note

@@ -81,8 +81,9 @@ def _variant_comparison(sections, cases):
     L = ["## The MLS variants across the cases", "",
          "The W and W_V weightings and the full and diffuse derivatives, from each case's "
          "'MLS variants' table below (the first row of each variant, at the case's coarsest "
-         "resolution; smaller is better in every column). The wall times of those tables come "
-         "from a shared machine, so the cost is taken from the work-precision benchmark instead.",
+         "resolution; smaller is better in every column). The wall times in those tables are "
+         "indicative only (the header says why), so the cost is taken from the work-precision "
+         "benchmark, which measures it on a quiet machine.",
          "", "| case | measure | " + " | ".join(VARIANTS) + " | smallest |",
          "|---|---|" + "---|" * len(VARIANTS) + "---|"]
     wins = {"full": 0, "diffuse": 0, "tie": 0}

@@ -43,6 +43,7 @@ STAB_VARIANTS = ["W-full", "W-full, no artificial viscosity",
                  "W-full, no artificial viscosity, no density diffusion",
                  "plain-kernel baseline (no MLS)"]
 EARLY = (2.6, 3.0)  # t* window of the experiment's impact peak, for the early mean
+AWAY = 0.3  # t*: how far from the peak the next-largest reading is looked for
 
 
 def case_geometry():
@@ -254,6 +255,28 @@ def analyse(rs, figdir):
                               f"{plateau(t, p, QUICK_MEAN):.3f} / "
                               f"{plateau(ref['time'], ref['P1'], QUICK_MEAN):.3f}",
                               run_status(r.summary())])
+    # How well the peak time is defined: the largest reading elsewhere in the impact window, away
+    # from the peak, against the peak itself (on a flat plateau a small change of the flow, down
+    # to round-off from another build, can move the peak from one end of it to the other).
+    flat_note = []
+    for r in rs:
+        if r.meta["n"] != 40 or not (r.meta["variant"] in STAB_VARIANTS):
+            continue
+        t, p = signal(r)
+        tp, pp = peak(t, p)
+        away = (t >= IMPACT[0]) & (t <= IMPACT[1]) & (np.abs(t - tp) > AWAY)
+        if away.any():
+            k = int(np.argmax(np.where(away, p, -np.inf)))
+            flat_note.append(f"{r.meta['variant']}: peak {pp:.3f} at t* = {tp:.3f}, "
+                             f"{p[k]:.3f} at t* = {t[k]:.3f} ({100 * (pp - p[k]) / pp:.1f} % lower)")
+    if flat_note:
+        flat_note = ["How well the targets' peak time is defined at H/dx = 40: the largest reading "
+                     f"in the impact window more than {AWAY:g} t* from the peak, against the peak "
+                     "(target's face): " + "; ".join(flat_note) + ". Where the two differ by a few "
+                     "per cent, a small change of the flow moves the peak time by the distance "
+                     "between them, so the time error of a single run is a coarse measure there; "
+                     "the rise time (half the experiment's peak) and the plateau mean are the "
+                     "steadier ones (the self-convergence table)."]
     stab_note = []
     if len(stab_rows) == len(STAB_VARIANTS):
         rises = [row[3].split(" / ")[0] for row in stab_rows]
@@ -370,7 +393,7 @@ def analyse(rs, figdir):
              "that reaches the wall is thin, " + tongue(main[-1]) + ", and the pressure it "
              "raises is concentrated below the face (0.13 <= y <= 0.16 m; the wall-pressure "
              "figure), while the 9 cm face, which reaches down to 0.07 m, reads close to the "
-             "experiment (the sensor-extent table)."] + stab_note
+             "experiment (the sensor-extent table)."] + stab_note + flat_note
     return dict(setup=setup, figures=figures,
                 tables=[dict(title="Impact peak at P1",
                              columns=["H/dx", "fluid particles", "particles", "reached t*",

@@ -209,7 +209,8 @@ def analyse(rs, figdir):
     # time the reading first reaches half the experiment's peak (when the rise arrives: on a
     # flat plateau the time of the largest value can be anywhere on it).
     extent_rows = []
-    t_half_exp = rise_time(ref["time"], ref["P1"], 0.5 * peak(ref["time"], ref["P1"])[1])
+    half = 0.5 * peak(ref["time"], ref["P1"])[1]  # half the experiment's peak
+    t_half_exp = rise_time(ref["time"], ref["P1"], half)
     for r in main:
         cols = r.csv()
         for column, label in SENSORS:
@@ -218,7 +219,7 @@ def analyse(rs, figdir):
             et, ep, ts, ps, te, pe = errors(r, ref, column)
             extent_rows.append([fmt(r.meta["n"]), label, fmt(ts, 4), pct(et), fmt(ps, 3), pct(ep),
                                 f"{plateau(*signal(r, column)):.3f}",
-                                f"{rise_time(*signal(r, column), 0.5 * pe):.3f} / {t_half_exp:.3f}"])
+                                f"{rise_time(*signal(r, column), half):.3f} / {t_half_exp:.3f}"])
     ns = [r.meta["n"] for r in main]
     # Self-convergence on the target's face: the whole signal after first contact (mean
     # difference between successive resolutions on the 2 ms rows), the rise time and the
@@ -227,10 +228,9 @@ def analyse(rs, figdir):
     if len(main) >= 3 and all(b.meta["n"] == 2 * a.meta["n"] for a, b in zip(main, main[1:])):
         tt = np.arange(IMPACT[0], min(r.reached() * TS for r in main[:3]), 0.002 * TS)
         sig = [np.interp(tt, *signal(r)) for r in main[:3]]
-        level = 0.5 * peak(ref["time"], ref["P1"])[1]
         quantities = [
             (f"P1 over {IMPACT[0]:g} <= t* <= {tt[-1]:.2f} (mean abs difference)", None),
-            ("t* at half the experiment's peak", [rise_time(*signal(r), level) for r in main[:3]]),
+            ("t* at half the experiment's peak", [rise_time(*signal(r), half) for r in main[:3]]),
             (f"mean p* over {PLATEAU[0]:g} <= t* <= {PLATEAU[1]:g}",
              [plateau(*signal(r)) for r in main[:3]])]
         for what, q in quantities:
@@ -240,35 +240,29 @@ def analyse(rs, figdir):
                 d1, d2 = abs(q[0] - q[1]), abs(q[1] - q[2])
             conv_rows.append([what, " / ".join(fmt(n) for n in ns[:3]), fmt(d1), fmt(d2),
                               fmt(observed_order(d1, d2))])
-    # The stabilisation's share of the late rise, on the target's face.
-    stab_rows = []
+    # The stabilisation's share of the late rise, on the target's face; and how well the peak
+    # time is defined in each of those runs: the largest reading elsewhere in the impact window,
+    # away from the peak, against the peak itself (on a flat plateau a small change of the flow,
+    # down to round-off from another build, can move the peak from one end of it to the other).
+    stab_rows, flat_note = [], []
     for v in STAB_VARIANTS:
         for r in rs:
             if r.meta["n"] != 40 or r.meta["variant"] != v:
                 continue
             t, p = signal(r)
             et, ep = errors(r, ref)[:2]
+            tp, pp = peak(t, p)
+            away = (t >= IMPACT[0]) & (t <= IMPACT[1]) & (np.abs(t - tp) > AWAY)
+            if away.any():
+                k = int(np.argmax(np.where(away, p, -np.inf)))
+                flat_note.append(f"{v}: peak {pp:.3f} at t* = {tp:.3f}, {p[k]:.3f} at "
+                                 f"t* = {t[k]:.3f} ({100 * (pp - p[k]) / pp:.1f} % lower)")
             stab_rows.append([v, pct(et), pct(ep),
-                              f"{rise_time(t, p, 0.5 * peak(ref['time'], ref['P1'])[1]):.3f} / "
-                              f"{t_half_exp:.3f}",
+                              f"{rise_time(t, p, half):.3f} / {t_half_exp:.3f}",
                               f"{plateau(t, p, EARLY):.3f} / {plateau(ref['time'], ref['P1'], EARLY):.3f}",
                               f"{plateau(t, p, QUICK_MEAN):.3f} / "
                               f"{plateau(ref['time'], ref['P1'], QUICK_MEAN):.3f}",
                               run_status(r.summary())])
-    # How well the peak time is defined: the largest reading elsewhere in the impact window, away
-    # from the peak, against the peak itself (on a flat plateau a small change of the flow, down
-    # to round-off from another build, can move the peak from one end of it to the other).
-    flat_note = []
-    for r in rs:
-        if r.meta["n"] != 40 or not (r.meta["variant"] in STAB_VARIANTS):
-            continue
-        t, p = signal(r)
-        tp, pp = peak(t, p)
-        away = (t >= IMPACT[0]) & (t <= IMPACT[1]) & (np.abs(t - tp) > AWAY)
-        if away.any():
-            k = int(np.argmax(np.where(away, p, -np.inf)))
-            flat_note.append(f"{r.meta['variant']}: peak {pp:.3f} at t* = {tp:.3f}, "
-                             f"{p[k]:.3f} at t* = {t[k]:.3f} ({100 * (pp - p[k]) / pp:.1f} % lower)")
     if flat_note:
         flat_note = ["How well the targets' peak time is defined at H/dx = 40: the largest reading "
                      f"in the impact window more than {AWAY:g} t* from the peak, against the peak "
@@ -327,7 +321,6 @@ def analyse(rs, figdir):
         figures.append(save_figure(fig, figdir, "buchner_wall_profile"))
     targets, checks = [], []
     if OPT.quick:
-        half = 0.5 * peak(ref["time"], ref["P1"])[1]
         t_sim = rise_time(*signal(main[0]), half)
         m_sim, m_exp = plateau(*signal(main[0]), QUICK_MEAN), plateau(ref["time"], ref["P1"], QUICK_MEAN)
         checks += [check("error of the time P1 first reaches half the experiment's peak",

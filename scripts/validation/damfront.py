@@ -54,11 +54,16 @@ def front(run):
     return c["time"] * T_SCALE, (c["front_max_x_water"] + 0.5 * run.meta["dx"]) / A
 
 
-def errors(run, ref):
+def at_points(run, ref):
+    """(T, Z_exp, Z_sim) at the experimental points compared: 0 < T <= T_CMP, within the run."""
     T, Z = front(run)
     sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] <= T[-1])
-    zs = np.interp(ref["T"][sel], T, Z)
-    return float(np.mean(np.abs(zs - ref["Z"][sel]) / ref["Z"][sel])), int(sel.sum())
+    return ref["T"][sel], ref["Z"][sel], np.interp(ref["T"][sel], T, Z)
+
+
+def errors(run, ref):
+    _, ze, zs = at_points(run, ref)
+    return float(np.mean(np.abs(zs - ze) / ze)), len(ze)
 
 
 def front_speed(T, Z, lo=1.5, hi=T_CMP):
@@ -96,16 +101,10 @@ def analyse(rs, figdir):
                            fmt(observed_order(d1, d2, b / a))])
     # Where the error is: each experimental point at the target's resolution (or the finest).
     tr = ([r for r in main if r.meta["adx"] == 50] or main[-1:])[0]
-    T, Z = front(tr)
-    point_rows, ko_diff = [], []
-    for name, ref in (("Martin & Moyce", mm), ("Koshizuka & Oka", ko)):
-        for Te, Ze in zip(ref["T"], ref["Z"]):
-            if 0 < Te <= min(T_CMP, T[-1]):
-                zs = float(np.interp(Te, T, Z))
-                point_rows.append([name, f"{Te:.3f}", f"{Ze:.3f}", f"{zs:.3f}",
-                                   f"{100 * (zs - Ze) / Ze:+.1f} %"])
-                if ref is ko:
-                    ko_diff.append((Te, (zs - Ze) / Ze))
+    point_rows = [[name, f"{te:.3f}", f"{ze:.3f}", f"{zs:.3f}", f"{100 * (zs - ze) / ze:+.1f} %"]
+                  for name, ref in (("Martin & Moyce", mm), ("Koshizuka & Oka", ko))
+                  for te, ze, zs in zip(*at_points(tr, ref))]
+    ko_diff = [(te, (zs - ze) / ze) for te, ze, zs in zip(*at_points(tr, ko))]
     # the MLS variants at the coarsest resolution
     var_rows = variant_rows([r for r in rs if r.meta["adx"] == res[0]], "adx",
                             lambda r: [pct(errors(r, mm)[0]), pct(errors(r, ko)[0])])
@@ -145,9 +144,8 @@ def analyse(rs, figdir):
             checks.append(check(f"reached T = 8 at a/dx = {r.meta['adx']:g}", ok, True, ok=ok))
     sign = []
     for r in main:
-        T, Z = front(r)
-        sel = (ko["T"] > 0) & (ko["T"] <= T_CMP)
-        d = np.interp(ko["T"][sel], T, Z) - ko["Z"][sel]
+        _, ze, zs = at_points(r, ko)
+        d = zs - ze
         sign.append(f"a/dx = {r.meta['adx']:g}: mean Z_sim - Z_exp = {np.mean(d):+.3f} (K&O)")
     notes.append("Sign of the difference (positive: the computed front leads): " + "; ".join(sign) + ".")
     byvar = {r.meta["variant"]: front(r) for r in rs if r.meta["adx"] == res[0]}

@@ -75,6 +75,11 @@ def tips(run):
     return np.array(out)
 
 
+def tips_at(a, t):
+    """(bubble, spike) of a tips() array at the frame nearest t."""
+    return a[np.argmin(np.abs(a[:, 0] - t)), 1:]
+
+
 def analyse(rs, figdir):
     main = sorted([r for r in rs if not r.meta["variant"]], key=lambda r: r.meta["n"])
     mls = {lab for lab, _, _ in variants()}
@@ -85,10 +90,9 @@ def analyse(rs, figdir):
         tp[key] = a = tips(r)
         if r.meta["variant"] in mls:  # in the variants' own table below
             continue
-        at = lambda t: a[np.argmin(np.abs(a[:, 0] - t))]
         rows.append([f"1/{r.meta['n']}" + (f", {r.meta['variant']}" if r.meta["variant"] else ""),
                      fmt(s["fluid_particles"]), f"{r.reached():.4g}"]
-                    + [f"{at(t)[1]:.3f} / {at(t)[2]:.3f}" if t <= r.reached() + 1e-9 else "—"
+                    + ["{:.3f} / {:.3f}".format(*tips_at(a, t)) if t <= r.reached() + 1e-9 else "—"
                        for t in (1, 3, 5, 10, 15)]
                     + [f"{mean_height(r):.3f}", fmt(s["wall_corrections"]), run_status(s),
                        wall_time(s)])
@@ -96,7 +100,7 @@ def analyse(rs, figdir):
     conv = []
     if len(ns) >= 3:
         for t in (3.0, 5.0):
-            vals = [tp[n][np.argmin(np.abs(tp[n][:, 0] - t)), 1:] for n in ns[:3]]
+            vals = [tips_at(tp[n], t) for n in ns[:3]]
             for k, lab in ((0, "bubble"), (1, "spike")):
                 d1, d2 = abs(vals[0][k] - vals[1][k]), abs(vals[1][k] - vals[2][k])
                 conv.append([f"{t:g}", lab, fmt(d1), fmt(d2), fmt(observed_order(d1, d2))])
@@ -106,17 +110,16 @@ def analyse(rs, figdir):
     var_rows = []
     if ns and len(ns) >= 3:
         fine = tp[ns[-1]]
-        at = lambda a, t: a[np.argmin(np.abs(a[:, 0] - t)), 1:]
         for lab, _, _ in variants():
             r = next((r for r in rs if r.meta["n"] == ns[0] and
                       (r.meta["variant"] or "W-full") == lab), None)
             if r is None:
                 continue
             a = tp[r.meta["variant"] or r.meta["n"]]
-            d = [abs(at(a, t)[k] - at(fine, t)[k]) for t in (3.0, 5.0) for k in (0, 1)
-                 if t <= r.reached() + 1e-9]
+            d = [abs(tips_at(a, t)[k] - tips_at(fine, t)[k]) for t in (3.0, 5.0)
+                 for k in (0, 1) if t <= r.reached() + 1e-9]
             var_rows.append([lab, f"1/{ns[0]}"]
-                            + [f"{at(a, t)[0]:.3f} / {at(a, t)[1]:.3f}"
+                            + ["{:.3f} / {:.3f}".format(*tips_at(a, t))
                                if t <= r.reached() + 1e-9 else "—" for t in (3.0, 5.0)]
                             + [fmt(float(np.mean(d))) if len(d) == 4 else "—",
                                f"{mean_height(r):.3f}", run_status(r.summary()),

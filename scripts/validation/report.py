@@ -1,4 +1,5 @@
 """docs/validation.md from the result.json files of scripts/validate (nothing typed by hand)."""
+import csv
 import datetime
 import glob
 import importlib
@@ -7,7 +8,7 @@ import os
 import platform
 import subprocess
 
-from .common import OPT, ROOT
+from .common import OPT, ROOT, variants
 
 
 def _git(*args):
@@ -29,10 +30,10 @@ def _table(t):
     return out + [""]
 
 
-VARIANTS = ["W-full", "W-diffuse", "WV-full", "WV-diffuse"]
-# The work-precision benchmark's names of the same variants (scripts/bench, docs/performance.md).
-BENCH_NAMES = {"W-full": "full-W", "W-diffuse": "diffuse-W", "WV-full": "full-WV",
-               "WV-diffuse": "diffuse-WV"}
+# The four MLS variants, in the order W-full, W-diffuse, WV-full, WV-diffuse (the comparison pairs
+# them by position), and the work-precision benchmark's names of them (scripts/bench).
+VARIANTS = [lab for lab, _, _ in variants()]
+BENCH_NAMES = {lab: f"{d}-{w}" for lab, w, d in variants()}
 
 
 def _number(cell):
@@ -60,7 +61,6 @@ def _variant_table(lines):
 
 def _bench_costs():
     """Cost of each variant relative to W-full, per a/dx, from the work-precision CSV."""
-    import csv
     path = os.path.join(ROOT, "docs", "performance", "work_precision.csv")
     if not os.path.exists(path):
         return path, {}, set()

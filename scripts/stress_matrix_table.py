@@ -88,18 +88,32 @@ def problems(d):
     return p
 
 
+def per_fluid_step(s):
+    """Wall push-out corrections per fluid particle-step (the safety net's firing rate)."""
+    n = s["fluid_particles"] * s["steps"]
+    return s["wall_corrections"] / n if n else 0.0
+
+
+def push_out_note(runs, limit=1e-4):
+    """The rows whose push-out fires more often than the target of docs/robustness.md."""
+    over = [f"{d['name']} ({per_fluid_step(d['summary']):.1e})" for d in runs
+            if d.get("summary") and per_fluid_step(d["summary"]) > limit]
+    return (f"Rows whose wall push-out fires more than {limit:g} times per fluid particle-step: "
+            + (", ".join(over) if over else "none") + ".")
+
+
 def table(runs, rows):
     what = {r.split("|")[0]: r.split("|") for r in rows}
     lines = [
         "| row | finished | steps | energy change | max energy rise | max \\|ΔV/V\\| | final ΔV/V "
-        "| closest to a wall [dx] | lost | escaped | wall corrections | MLS fallbacks | smallest dt [s] "
-        "| run time [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| closest to a wall [dx] | lost | escaped | wall corrections | per fluid particle-step "
+        "| MLS fallbacks | smallest dt [s] | run time [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for d in runs:
         s = d.get("summary")
         if s is None:
-            lines.append(f"| {d['name']} | no summary (exit {d['rc']}) |" + " |" * 12)
+            lines.append(f"| {d['name']} | no summary (exit {d['rc']}) |" + " |" * 13)
             continue
         finished = "yes" if not any(x.startswith(("did not", "killed")) for x in problems(d)) else (
             f"**no**: exit {d['rc']}, t = {s['simulated_time']:.3g} s")
@@ -113,7 +127,7 @@ def table(runs, rows):
         lines.append(
             f"| {d['name']} | {finished} | {int(s['steps'])} | {pct(de)} | {pct(rise)} | {vmax} | {vfin} | "
             f"{mwd:.3f} | {int(s['particles_lost'])} | {int(s['particles_escaped'])} | "
-            f"{int(s['wall_corrections'])} | {int(s['mls_fallbacks'])} | "
+            f"{int(s['wall_corrections'])} | {per_fluid_step(s):.1e} | {int(s['mls_fallbacks'])} | "
             f"{s['min_dt']:.2e} | {s['wall_seconds']:.0f} |" if mwd is not None else "")
     lines.append("")
     lines.append("| row | case | arguments (besides `--threads 1 --set output.interval=0 --set time.min_dt=1e-5`) | what it stresses |")
@@ -145,6 +159,7 @@ def main():
             f"Commit `{commit}`, {len(runs)} runs, {elapsed / 60:.1f} min on this machine "
             "(two runs at a time, one thread each, under `nice`).", ""]
     body += table(runs, rows)
+    body += ["", push_out_note(runs)]
     body += ["", "### Rows that failed a check (generated)", ""] + failures(runs) + ["", END]
     text = "\n".join(body) + "\n"
     print(text)

@@ -302,6 +302,10 @@ public:
             sum.momentum.push_back(q.momentum[k]);
         sum.fallbacks = sim.fallback_total();
         sum.wall_corrections = sim.wall_corrections();
+        if (sum.fluid_particles > 0 && sum.steps > 0)
+            sum.wall_corrections_per_fluid_step =
+                static_cast<double>(sum.wall_corrections) /
+                (static_cast<double>(sum.fluid_particles) * static_cast<double>(sum.steps));
         // Every interval-th step of the whole run, a restarted one included (the count in the
         // Simulation starts again at a restore).
         if (const int n = solver_settings(spec_).density_reinit_interval; n > 0)
@@ -872,10 +876,11 @@ private:
                    mom, de);
         fmt::print(
             out_,
-            "  MLS fallbacks {}  wall corrections {}  particles lost {}  escaped over a wall "
-            "{}  closest approach to a wall {:.3f} dx  neighbour builds {}  rejected steps "
-            "{}  smallest dt {:.3e} s\n",
-            s.fallbacks, s.wall_corrections, s.particles_lost, s.particles_escaped,
+            "  MLS fallbacks {}  wall corrections {} ({:.2e} per fluid particle-step)  particles "
+            "lost {}  escaped over a wall {}  closest approach to a wall {:.3f} dx  neighbour "
+            "builds {}  rejected steps {}  smallest dt {:.3e} s\n",
+            s.fallbacks, s.wall_corrections, s.wall_corrections_per_fluid_step,
+            s.particles_lost, s.particles_escaped,
             s.min_wall_distance, s.neighbour_builds, s.rejected_steps, s.min_dt);
         if (s.density_reinits > 0)
             fmt::print(out_, "  density re-initialisations {}\n", s.density_reinits);
@@ -937,6 +942,7 @@ private:
         num("energy_scale", s.energy_scale);
         num("mls_fallbacks", static_cast<double>(s.fallbacks));
         num("wall_corrections", static_cast<double>(s.wall_corrections));
+        num("wall_corrections_per_fluid_step", s.wall_corrections_per_fluid_step);
         num("density_reinits", static_cast<double>(s.density_reinits));
         num("particles_lost", static_cast<double>(s.particles_lost));
         num("particles_escaped", static_cast<double>(s.particles_escaped));

@@ -234,7 +234,7 @@ TEST(CaseReader, DefaultsApply) {
     EXPECT_DOUBLE_EQ(s.stabilisation.bulk_viscosity, 0.05);
     EXPECT_DOUBLE_EQ(s.stabilisation.density_diffusion, 0.1);
     EXPECT_EQ(s.stabilisation.density_reinit_interval, 0);
-    EXPECT_DOUBLE_EQ(s.stabilisation.shifting, 0.0);
+    EXPECT_DOUBLE_EQ(s.stabilisation.shifting, 1.0);
     EXPECT_DOUBLE_EQ(s.time.end_time, 1.0);
     EXPECT_DOUBLE_EQ(s.time.cfl, 0.25);
     EXPECT_DOUBLE_EQ(s.time.viscous_cfl, 0.125);

@@ -209,6 +209,7 @@ TEST(Solver, AngularMomentumDriftIsASpatialErrorThatFallsWithTheSpacing) {
         s.cfl = cfl;
         s.artificial_viscosity = 0.0; // inviscid: only the interpolation error is left
         s.bulk_viscosity = 0.0;
+        s.shifting = 0.0; // the shift moves particles off (10): a position error of its own
         Sim2 sim(blob(0.5, dx, 4), water(), s);
         auto L = [&] {
             Real l = 0.0;

@@ -332,28 +332,26 @@ static_assert(per_pair == (sizeof(ShapeReal) == 4 ? 16 : 24) + (sizeof(KernelGra
 // per-particle arrays are counted once (no second copy of the particles: the cell sort permutes
 // in place). Budget at 25 pairs a particle (2D, h = 1.3 dx, skin 0.1 of the support: the
 // 1e6-particle dam break has 24.8): at most 1 KiB a particle (issue 5's target), the runner's
-// last-good copy of the state included. The budget is that of the default stabilisation (no
-// particle shifting) in an inviscid scene.
+// last-good copy of the state included. The budget is that of the default scheme, particle
+// shifting included: its grad C is 16 bytes a particle, and it keeps nothing a pair (the kernel
+// value is evaluated in the pass that reads it).
 TEST(MemoryAccount, BytesPerParticleAndPairFromTheLayout) {
     const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
-    ASSERT_EQ(solver_settings(spec).shifting, 0.0);
+    ASSERT_EQ(solver_settings(spec).shifting, 1.0);
     const Account a = account_after_steps(spec, solver_settings(spec), per_pair);
     EXPECT_LE(a.pair_arrays, a.pair_limit);
     EXPECT_GE(a.pair_arrays, a.pair_floor);
-    EXPECT_LE(a.fixed, 392.0); // 378 at 1e6 particles; a small scene has more capacity slack
+    EXPECT_LE(a.fixed, 392.0 + 16.0); // 378 + 16 at 1e6 particles; a small scene has more slack
     EXPECT_LE(a.fixed + 25.0 * per_pair + 9.0, 1024.0);
 }
 
-// Particle shifting keeps W of every pair too (the MLS pass's value, read by the shifting term)
-// and grad C of every particle: 4 bytes a pair (KernelPairReal) and 16 a particle more in the
-// scenes that use it (about 1060 a particle at 25 pairs, above the 1-KiB budget of the default),
-// none in the others.
-TEST(MemoryAccount, ShiftingKeepsTheKernelValueOfEveryPair) {
+// Without shifting the scene holds no grad C either.
+TEST(MemoryAccount, NoShiftingHoldsNoShiftingGradient) {
     const CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
     SolverSettings settings = solver_settings(spec);
-    settings.shifting = 1.0;
-    const Account a = account_after_steps(spec, settings, per_pair + sizeof(KernelPairReal));
+    settings.shifting = 0.0;
+    const Account a = account_after_steps(spec, settings, per_pair);
     EXPECT_LE(a.pair_arrays, a.pair_limit);
     EXPECT_GE(a.pair_arrays, a.pair_floor);
-    EXPECT_LE(a.fixed, 392.0 + 16.0);
+    EXPECT_LE(a.fixed, 392.0);
 }

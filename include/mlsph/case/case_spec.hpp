@@ -106,7 +106,7 @@ struct StabilisationSpec {
     /// instead of the density (which jumps): docs/formulation.md, "Density diffusion".
     bool density_diffusion_interfaces = false;
     int density_reinit_interval = 0; ///< MLS density re-initialisation every N steps; 0 = off
-    double shifting = 0.0;           ///< particle shifting coefficient; 0 = off
+    double shifting = 1.0;           ///< particle shifting coefficient A; 0 = off
 };
 
 struct TimeSpec {

@@ -51,6 +51,9 @@ struct RunSummary {
     std::vector<double> momentum;
     std::int64_t fallbacks = 0;
     std::int64_t wall_corrections = 0;
+    /// wall_corrections / (fluid_particles x steps): how often the push-out, a safety net, holds
+    /// a wall instead of the pressure (docs/formulation.md, Sec. 6)
+    double wall_corrections_per_fluid_step = 0.0;
     std::int64_t density_reinits = 0; ///< number-density re-initialisations over the run
     std::int64_t particles_lost = 0;    ///< non-finite, or inside a wall
     std::int64_t particles_escaped = 0; ///< left the tank over the top of a wall

@@ -76,7 +76,7 @@ struct SolverSettings {
     Real reconstructed_viscosity = 0.0;
     bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
     Real density_diffusion = 0.1;     ///< delta
-    Real shifting = 0.0;              ///< A of the particle shifting; 0 = off
+    Real shifting = 1.0;              ///< A of the particle shifting; 0 = off
     /// Every N steps the density is re-initialised from the particles' kernel number density
     /// (reinit_density); 0 = off. For domains without a free surface.
     int density_reinit_interval = 0;
@@ -127,7 +127,6 @@ public:
         multi_fluid_ = fluids_.size() > 1;
         for (const auto& f : fluids_)
             rho_floor_.push_back(f.eos.density(0.0));
-        mls_.keep_kernel_values = s_.shifting > 0.0; // the shifting term's W of each pair
         mls_.keep_values = false;                    // N enters only (10), summed in the MLS pass
         lattice_number_density_ = lattice_kernel_sum();
         initialise_state();
@@ -908,7 +907,10 @@ private:
                     rate += 2.0 * std::abs(k); // the diagonal and the neighbour's entry
                 }
                 if (shift) {
-                    const Real w = Real(mls_.W[p]);
+                    // W from the pair's distance, not kept from the MLS pass: 4 bytes a pair
+                    // that would take the default scheme over its 1 KiB a particle. Rounded as
+                    // the MLS pass kept it, so that the results keep their bits.
+                    const Real w = Real(KernelPairReal(kernel_.value(std::sqrt(r2))));
                     const Real q = w * inv_w_dx, q2 = q * q;
                     csum += ps_.volume[j] * w;
                     gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;

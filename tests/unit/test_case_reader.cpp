@@ -6,6 +6,7 @@
 //   # set: <key=value>      an override to apply (one or more)
 //   # count: <N>            the number of diagnostics
 #include "mlsph/case/case_reader.hpp"
+#include "mlsph/solver/case_settings.hpp"
 
 #include <gtest/gtest.h>
 
@@ -553,4 +554,21 @@ TEST(CaseReader, ThePlainKernelBaselineIsADerivativeChoice) {
     EXPECT_EQ(s.mls_derivative, MlsDerivative::Kernel);
     EXPECT_THROW(parse_case(minimal_case, "x.toml", {"particles.mls_derivative=\"sph\""}),
                  CaseError);
+}
+
+// A case with no [stabilisation] table gets the default scheme (docs/formulation.md,
+// "Stabilisation: the default"), and the plain-kernel baseline the same one, so that the two
+// compare like for like.
+TEST(CaseReader, NoStabilisationTableGivesTheDefaultSchemeForBothShapeFunctions) {
+    for (const char* derivative : {"\"full\"", "\"kernel\""}) {
+        SCOPED_TRACE(derivative);
+        const CaseSpec s = parse_case(minimal_case, "k.toml",
+                                      {std::string("particles.mls_derivative=") + derivative});
+        const SolverSettings st = solver_settings(s);
+        EXPECT_DOUBLE_EQ(st.shifting, 1.0);
+        EXPECT_DOUBLE_EQ(st.artificial_viscosity, 0.05);
+        EXPECT_DOUBLE_EQ(st.bulk_viscosity, 0.05);
+        EXPECT_DOUBLE_EQ(st.density_diffusion, 0.1);
+        EXPECT_TRUE(st.clip_tension);
+    }
 }

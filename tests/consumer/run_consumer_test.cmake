@@ -18,3 +18,15 @@ execute_process(COMMAND ${WORK}/build/consumer RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "the consumer program failed (${rc})")
 endif()
+# The installed command line runs from the prefix: it finds the installed library (RUNPATH), and
+# a dry run of a shipped case reads it and builds its scene.
+execute_process(COMMAND ${PREFIX}/bin/mlsph-run --version RESULT_VARIABLE rc OUTPUT_VARIABLE out
+  ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "the installed mlsph-run --version failed (${rc}): ${out}${err}")
+endif()
+execute_process(COMMAND ${PREFIX}/bin/mlsph-run ${SOURCE_DIR}/cases/hydrostatic.toml --dry-run
+  -o ${WORK}/dry-run RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "the installed mlsph-run --dry-run failed (${rc}): ${out}${err}")
+endif()

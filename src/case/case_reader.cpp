@@ -1021,8 +1021,30 @@ void read_walls(Ctx& c, const toml::table& root, CaseSpec& s) {
         if (read_box(c, *tank, "walls.tank", r))
             s.walls.tank = std::move(r);
     }
-    read_string_list(c, *t, p, "sides", s.walls.tank_sides, {"left", "right", "bottom", "top"},
-                     {"front", "back"});
+    // A side by its word or by its axis: left / right = -x / +x, bottom / top = -y / +y,
+    // back / front = -z / +z (docs/case-files.md); the axis form is kept as the word.
+    if (read_string_list(c, *t, p, "sides", s.walls.tank_sides,
+                         {"left", "right", "bottom", "top", "-x", "+x", "-y", "+y"},
+                         {"front", "back", "-z", "+z"})) {
+        static constexpr std::array<std::pair<std::string_view, std::string_view>, 6> axis_words{
+            {{"-x", "left"}, {"+x", "right"}, {"-y", "bottom"}, {"+y", "top"}, {"-z", "back"},
+             {"+z", "front"}}};
+        std::vector<std::string> words;
+        for (std::size_t i = 0; i < s.walls.tank_sides.size(); ++i) {
+            std::string w = s.walls.tank_sides[i];
+            for (const auto& [axis, word] : axis_words)
+                if (w == axis)
+                    w = std::string(word);
+            if (std::find(words.begin(), words.end(), w) != words.end()) {
+                const toml::node& e = *(*t->get("sides")->as_array()).get(i);
+                c.error(e, index_path(join_path(p, "sides"), i),
+                        "'" + s.walls.tank_sides[i] + "' names the side '" + w +
+                            "' a second time");
+            }
+            words.push_back(std::move(w));
+        }
+        s.walls.tank_sides = std::move(words);
+    }
     read_int(c, *t, p, "layers", s.walls.layers, 0, std::numeric_limits<int>::max(), ">= 0");
     read_enum<WallCondition>(
         c, *t, p, "condition", s.walls.condition,

@@ -572,3 +572,12 @@ TEST(CaseReader, NoStabilisationTableGivesTheDefaultSchemeForBothShapeFunctions)
         EXPECT_TRUE(st.clip_tension);
     }
 }
+
+// Tank sides by axis: -x / +x / -y / +y (and -z / +z in 3D) are the words left / right / bottom /
+// top (back / front), and read as them.
+TEST(CaseReader, TankSidesByAxisReadAsTheirWords) {
+    const CaseSpec s =
+        parse_case(minimal_case, "k.toml", {"walls.sides=[\"-x\", \"+x\", \"-y\", \"top\"]"});
+    EXPECT_EQ(s.walls.tank_sides, (std::vector<std::string>{"left", "right", "bottom", "top"}));
+    EXPECT_THROW(parse_case(minimal_case, "k.toml", {"walls.sides=[\"+z\"]"}), CaseError);
+}

@@ -50,6 +50,12 @@ def summary_problems(s, end, max_escaped=None):
     for name, dm in zip(s["fluids"], s["mass_change"]):
         if abs(dm) > 1e-12:
             problems.append(f"mass of fluid {name} changed by {dm}")
+    # The push-out's firing rate: its corrections over the fluid particle-steps of the run
+    n = s["fluid_particles"] * s["steps"]
+    rate = s["wall_corrections"] / n if n else 0.0
+    if abs(s["wall_corrections_per_fluid_step"] - rate) > 1e-12 * max(rate, 1e-300):
+        problems.append(f"wall_corrections_per_fluid_step {s['wall_corrections_per_fluid_step']} is "
+                        f"not wall_corrections / (fluid particles x steps) = {rate}")
     return problems
 
 

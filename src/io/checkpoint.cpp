@@ -3,7 +3,9 @@
 //   /                    attributes format, format_version, dimension, reason, time, step, dt
 //   /case/text           the case file as read (string), /case/source, /case/overrides
 //   /particles/<field>   every ParticleSet field, in the solver's order
-//   /solver              attributes (counters, dt history), dataset rebuild_reference
+//   /solver              attributes (counters, dt history), datasets rebuild_reference and
+//                        energy_budget (the work of each EnergyBudget term, then the
+//                        time-integration error)
 //   /output              attributes (frame / CSV schedule, summary references), frame_times,
 //                        mass0, volume0
 // Every numeric dataset is chunked with a Fletcher-32 checksum, so damaged data are detected on
@@ -247,6 +249,11 @@ void write_file(const fs::path& tmp, const fs::path& shown, const CheckpointCase
         o.attr(g.get(), "neighbour_builds", s.neighbour_builds);
         o.dataset(g.get(), "rebuild_reference", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                   coords<Dim>(s.rebuild_reference), s.rebuild_reference.size(), Dim);
+        std::array<double, EnergyBudget::terms + 1> budget{};
+        std::copy(s.energy.work.begin(), s.energy.work.end(), budget.begin());
+        budget[EnergyBudget::terms] = s.energy.time_integration;
+        o.dataset(g.get(), "energy_budget", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, budget.data(),
+                  budget.size());
         o.check(g.close(), "closing group 'solver'");
     }
     {
@@ -581,6 +588,13 @@ Checkpoint<Dim> read_checkpoint(const fs::path& path) {
     for (const auto& x : s.rebuild_reference)
         if (!x.allFinite())
             in.bad("'/solver/rebuild_reference' has a non-finite position");
+    const auto budget = in.numbers<double>(fid, "/solver/energy_budget", H5T_NATIVE_DOUBLE,
+                                           EnergyBudget::terms + 1, 0);
+    for (const double w : budget)
+        if (!std::isfinite(w))
+            in.bad("'/solver/energy_budget' has a non-finite value");
+    std::copy(budget.begin(), budget.begin() + EnergyBudget::terms, s.energy.work.begin());
+    s.energy.time_integration = budget[EnergyBudget::terms];
     if (!std::isfinite(s.time) || !(s.dt >= 0.0) || !std::isfinite(s.dt) || s.steps < 0)
         in.bad("time " + io_detail::format_double(s.time) + ", dt " +
                io_detail::format_double(s.dt) + ", step " + std::to_string(s.steps) +

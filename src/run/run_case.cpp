@@ -298,6 +298,11 @@ public:
         }
         sum.energy_end = q.total_energy();
         sum.energy_max = std::max(sum.energy_max, energy_max_);
+        const EnergyBudget& budget = sim.energy_budget();
+        for (int k = 0; k < EnergyBudget::terms; ++k)
+            sum.energy_work.emplace_back(EnergyBudget::names[k], budget.work[k]);
+        sum.energy_time_integration = budget.time_integration;
+        sum.energy_residual = sum.energy_end - sum.energy_start - budget.total_work();
         for (int k = 0; k < Dim; ++k)
             sum.momentum.push_back(q.momentum[k]);
         sum.fallbacks = sim.fallback_total();
@@ -312,10 +317,10 @@ public:
         sum.pairs = sim.table().num_pairs();
         for (const auto& m : sim.memory_account())
             sum.memory.emplace_back(m.name, static_cast<double>(m.bytes));
-        sum.memory.emplace_back("last good state",
-                                static_cast<double>(last_good_.particles.memory_bytes() +
-                                                    last_good_.rebuild_reference.capacity() *
-                                                        sizeof(Vec<Dim>)));
+        sum.memory.emplace_back(
+            "last good state",
+            static_cast<double>(last_good_.particles.memory_bytes() +
+                                last_good_.rebuild_reference.capacity() * sizeof(Vec<Dim>)));
         sum.rejected_steps = sim.rejected_steps();
         sum.min_dt = sim.min_dt_seen();
         sum.frames = frames_;
@@ -381,6 +386,12 @@ private:
             cols.push_back("p_" + sp.name);
         cols.push_back("mls_fallbacks");
         cols.push_back("wall_corrections");
+        // The energy budget, cumulative (docs/output.md): total_energy - total_energy(0) =
+        // sum of work_* + energy_residual.
+        for (const char* name : EnergyBudget::names)
+            cols.push_back(std::string("work_") + name);
+        cols.push_back("time_integration_error");
+        cols.push_back("energy_residual");
         const auto csv_path = dir / (spec_.name + "_globals.csv");
         if (resume) {
             // Rows after the checkpoint belong to the part of the run that is done again.
@@ -696,6 +707,11 @@ private:
         }
         row.push_back(static_cast<double>(sim.fallbacks()));
         row.push_back(static_cast<double>(sim.wall_corrections()));
+        const EnergyBudget& budget = sim.energy_budget();
+        for (const Real w : budget.work)
+            row.push_back(w);
+        row.push_back(budget.time_integration);
+        row.push_back(q.total_energy() - energy_start_ - budget.total_work());
         csv_->append(row);
         ++csv_rows_;
     }
@@ -710,8 +726,8 @@ private:
         Index worst = -1;
         for (Index i = 0; i < ps.size(); ++i)
             if (ps.kind[i] == ParticleKind::Fluid &&
-                (worst < 0 || ratio[static_cast<std::size_t>(i)] <
-                                  ratio[static_cast<std::size_t>(worst)]))
+                (worst < 0 ||
+                 ratio[static_cast<std::size_t>(i)] < ratio[static_cast<std::size_t>(worst)]))
                 worst = i;
         const Real r = worst < 0 ? 1.0 : ratio[static_cast<std::size_t>(worst)];
         if (r >= min_reinit_number_density)
@@ -870,6 +886,17 @@ private:
             s.energy_scale > 0 ? (s.energy_end - s.energy_start) / s.energy_scale : 0.0;
         fmt::print(out_, "  momentum{} kg m/s  energy change {:+.3e} of the potential energy\n",
                    mom, de);
+        // The energy budget, each entry over the same scale (docs/formulation.md).
+        const double scale = s.energy_scale > 0 ? s.energy_scale : 1.0;
+        std::string work;
+        for (const auto& [name, w] : s.energy_work)
+            if (w != 0.0)
+                work += fmt::format("  {} {:+.3e}", name, w / scale);
+        fmt::print(out_, "  energy budget, work of:{}\n", work.empty() ? "  (none)" : work);
+        fmt::print(out_,
+                   "  energy residual {:+.3e} of the potential energy (time-integration error "
+                   "{:+.3e})\n",
+                   s.energy_residual / scale, s.energy_time_integration / scale);
         fmt::print(
             out_,
             "  MLS fallbacks {}  wall corrections {}  particles lost {}  escaped over a wall "
@@ -935,6 +962,17 @@ private:
         num("energy_end", s.energy_end);
         num("energy_max", s.energy_max);
         num("energy_scale", s.energy_scale);
+        {
+            std::string w;
+            for (std::size_t k = 0; k < s.energy_work.size(); ++k)
+                w += fmt::format("{}\"{}\": {:.17g}", k ? ", " : "", s.energy_work[k].first,
+                                 s.energy_work[k].second);
+            j += fmt::format("  \"energy_work\": {{{}}},\n", w);
+        }
+        num("energy_time_integration", s.energy_time_integration);
+        num("energy_residual", s.energy_residual);
+        num("energy_residual_relative",
+            s.energy_scale > 0 ? s.energy_residual / s.energy_scale : 0.0);
         num("mls_fallbacks", static_cast<double>(s.fallbacks));
         num("wall_corrections", static_cast<double>(s.wall_corrections));
         num("density_reinits", static_cast<double>(s.density_reinits));

@@ -48,10 +48,15 @@ struct RunSummary {
     std::vector<double> volume_change; ///< relative, per fluid
     double energy_start = 0.0, energy_end = 0.0, energy_max = 0.0;
     double energy_scale = 0.0; ///< initial potential energy above the lowest fluid particle
+    /// The energy budget at the end (docs/formulation.md, "Energy budget"): the cumulative work
+    /// of each non-conservative term (EnergyBudget::names), J (J/m in 2D), the measured
+    /// time-integration error, and the residual energy_end - energy_start - sum of the work.
+    std::vector<std::pair<std::string, double>> energy_work;
+    double energy_time_integration = 0.0, energy_residual = 0.0;
     std::vector<double> momentum;
     std::int64_t fallbacks = 0;
     std::int64_t wall_corrections = 0;
-    std::int64_t density_reinits = 0; ///< number-density re-initialisations over the run
+    std::int64_t density_reinits = 0;   ///< number-density re-initialisations over the run
     std::int64_t particles_lost = 0;    ///< non-finite, or inside a wall
     std::int64_t particles_escaped = 0; ///< left the tank over the top of a wall
     std::int64_t rejected_steps = 0;

@@ -31,6 +31,7 @@
 #include "mlsph/mls/mls_shape_functions.hpp"
 #include "mlsph/neighbors/neighbor_search.hpp"
 #include "mlsph/physics/tait_eos.hpp"
+#include "mlsph/solver/energy_budget.hpp"
 #include "mlsph/solver/solver_state.hpp"
 
 #include <Eigen/Geometry>
@@ -68,15 +69,15 @@ struct SolverSettings {
     WallCondition wall_condition = WallCondition::FreeSlip;
     Real wall_pressure_floor = 0.0;
     ViscousOperator viscous_operator = ViscousOperator::Mls; ///< physics.viscous_operator
-    Real bulk_viscosity = 0.05;       ///< alpha
+    Real bulk_viscosity = 0.05;                              ///< alpha
     Real artificial_viscosity = 0.05; ///< alpha of Monaghan's pairwise viscosity
     /// alpha of the same pairwise viscosity acting on the velocities reconstructed to the pair's
     /// midpoint with the limited MLS gradients (Frontiere, Raskin & Owen 2017): it damps what a
     /// linear field does not explain, chiefly the odd-even modes the MLS gradient does not see.
     Real reconstructed_viscosity = 0.0;
-    bool clip_tension = true;         ///< fluid stress uses max(p, 0): no tension at free surfaces
-    Real density_diffusion = 0.1;     ///< delta
-    Real shifting = 0.0;              ///< A of the particle shifting; 0 = off
+    bool clip_tension = true;     ///< fluid stress uses max(p, 0): no tension at free surfaces
+    Real density_diffusion = 0.1; ///< delta
+    Real shifting = 0.0;          ///< A of the particle shifting; 0 = off
     /// Every N steps the density is re-initialised from the particles' kernel number density
     /// (reinit_density); 0 = off. For domains without a free surface.
     int density_reinit_interval = 0;
@@ -157,6 +158,9 @@ public:
     std::int64_t fallback_total() const { return fallback_total_; }
     Real min_dt_seen() const { return min_dt_seen_; }
     bool viscous() const { return viscous_; }
+    /// The cumulative work of the scheme's non-conservative parts and the measured
+    /// time-integration error since the start of the run (docs/formulation.md, "Energy budget").
+    const EnergyBudget& energy_budget() const { return budget_; }
     /// Per particle, the discrete second moment M_i of the normalised Morris operator at the last
     /// evaluation (empty with the other operators and in an inviscid scene).
     const std::vector<Real>& viscous_moments() const { return moment_; }
@@ -229,11 +233,11 @@ public:
         auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
         return {
             {"particles", ps_.memory_bytes()},
-            {"solver per particle", cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) +
-                                        cap(active_) + cap(drho_) + cap(div_) + cap(mu_) +
-                                        cap(stress_) + cap(grad_v_) + cap(reorder_done_) +
-                                        cap(stiff_) + cap(dissipation_rate_) + cap(reinit_ratio_) +
-                                        cap(moment_) + cap(grad_c_)},
+            {"solver per particle",
+             cap(acc_) + cap(xdot_) + cap(vel_kin_) + cap(wall_normal_) + cap(active_) +
+                 cap(drho_) + cap(div_) + cap(mu_) + cap(stress_) + cap(grad_v_) +
+                 cap(reorder_done_) + cap(stiff_) + cap(dissipation_rate_) + cap(reinit_ratio_) +
+                 cap(moment_) + cap(grad_c_) + cap(tally_active_) + cap(tally_fluid_)},
             {"integrator copies", cap(x0_) + cap(v0_) + cap(rho0_)},
             {"neighbour search", search_.memory_bytes()},
             {"neighbour table", table_.memory_bytes()},
@@ -281,7 +285,8 @@ public:
             Real sigma = 0.0;
             for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
                 const Index j = table_.neighbors[p];
-                sigma += kernel_.value(domain_.displacement(ps_.position[i], ps_.position[j]).norm());
+                sigma +=
+                    kernel_.value(domain_.displacement(ps_.position[i], ps_.position[j]).norm());
             }
             ratio[static_cast<std::size_t>(i)] = sigma * inv_lattice;
         }
@@ -304,15 +309,31 @@ public:
         const Index n = ps_.size();
 #pragma omp parallel for schedule(static)
         for (Index i = 0; i < n; ++i)
-            if (ps_.kind[i] == ParticleKind::Fluid)
+            if (ps_.kind[i] == ParticleKind::Fluid) {
+                const Real before = ps_.density[i];
                 ps_.density[i] =
                     bounded_density(i, ps_.mass[i] / cell * ratio[static_cast<std::size_t>(i)]);
+                const auto& eos = fluids_[ps_.fluid[i]].eos;
+                // the ratio is read: its slot keeps the particle's change of internal energy
+                ratio[static_cast<std::size_t>(i)] =
+                    ps_.mass[i] *
+                    (eos.internal_energy(ps_.density[i]) - eos.internal_energy(before));
+            }
+        Real du = 0.0; // summed in index order: the same bits on any thread count
+        for (Index i = 0; i < n; ++i)
+            if (ps_.kind[i] == ParticleKind::Fluid)
+                du += ratio[static_cast<std::size_t>(i)];
+        budget_.work[EnergyBudget::DensityReinit] += du;
         ++density_reinits_;
     }
-    std::int64_t density_reinits() const { return density_reinits_; }
+    std::int64_t density_reinits() const {
+        return density_reinits_;
+    }
 
     /// sum_k W(|k| dx) over the regular lattice, k integer (self included).
-    Real lattice_number_density() const { return lattice_number_density_; }
+    Real lattice_number_density() const {
+        return lattice_number_density_;
+    }
 
     /// Evaluates every rate at the current state (fills acceleration, drho/dt, dx/dt) and the
     /// stable time step; called by step(), public for tests of the discrete operators.
@@ -383,7 +404,9 @@ public:
         const Index n = ps_.size();
         for (int attempt = 0;; ++attempt) {
             advance(0.5 * dt); // predictor to t + dt/2 with the rates at t
+            tally_ = true;     // the midpoint's rates also fill the energy budget's rows
             evaluate_rates();
+            tally_ = false;
             const Real dt_half = stable_dt();
             if (dt <= 2.0 * dt_half || attempt == 3)
                 break;
@@ -396,6 +419,7 @@ public:
             evaluate_rates();
         }
         dt_ = dt;
+        add_rate_tally(dt);
         // Corrector y_{n+1} = y_n + dt f(y_{n+1/2}), then per particle the shift, the wall
         // push-out, its distance to the walls (for the run's closest approach) and the
         // finiteness check: one parallel loop instead of five passes over the particles (four
@@ -409,22 +433,32 @@ public:
         Real closest = std::numeric_limits<Real>::infinity();
         const Index nf = static_cast<Index>(fluid_list_.size());
 #pragma omp parallel for schedule(static) reduction(+ : moved) reduction(min : first_bad, closest)
-        for (Index k = 0; k < nf; ++k) {
-            const Index i = fluid_list_[static_cast<std::size_t>(k)];
-            ps_.velocity[i] = v0_[i] + dt * acc_[i];
-            ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho_[i]);
-            ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot_[i]);
-            if (shifting)
-                shift_particle(i, shift_scale, shift_cap);
-            if (walls) {
-                if (push_out_of_walls(i, margin))
-                    ++moved;
-                closest = std::min(closest, walls_.signed_distance(ps_.position[i]));
+        for (Index b = 0; b < tally_blocks(nf); ++b) {
+            Tally part{}; // the energy budget's sums over this block, in order
+            const Index k_end = std::min(nf, (b + 1) * tally_block);
+            for (Index k = b * tally_block; k < k_end; ++k) {
+                const Index i = fluid_list_[static_cast<std::size_t>(k)];
+                tally_step(i, dt, part); // from the midpoint state, before it is overwritten
+                ps_.velocity[i] = v0_[i] + dt * acc_[i];
+                ps_.density[i] = bounded_density(i, rho0_[i] + dt * drho_[i]);
+                ps_.position[i] = domain_.wrap(x0_[i] + dt * xdot_[i]);
+                if (shifting)
+                    part[step_shift] -=
+                        ps_.mass[i] * g_.dot(shift_particle(i, shift_scale, shift_cap));
+                if (walls) {
+                    Real removed = 0.0;
+                    if (push_out_of_walls(i, margin, &removed))
+                        ++moved;
+                    part[step_push_out] += removed;
+                    closest = std::min(closest, walls_.signed_distance(ps_.position[i]));
+                }
+                if (!state_is_finite(i))
+                    first_bad = std::min(first_bad, i);
             }
-            if (!state_is_finite(i))
-                first_bad = std::min(first_bad, i);
+            tally_fluid_[static_cast<std::size_t>(b)] = part;
         }
         wall_corrections_ += moved;
+        add_step_tally();
         wall_distance_after_step_ = closest;
         time_ += dt;
         ++steps_;
@@ -523,6 +557,7 @@ public:
         s.rebuilds_since_sort = rebuilds_since_sort_;
         s.neighbour_builds = search_.builds();
         s.rebuild_reference = search_.rebuild_reference();
+        s.energy = budget_;
     }
 
     /// Puts a saved state back; the next step() then does what the saved run's next step did.
@@ -545,6 +580,7 @@ public:
         fallback_total_ = s.fallback_total;
         rejected_ = s.rejected_steps;
         rebuilds_since_sort_ = s.rebuilds_since_sort;
+        budget_ = s.energy;
         // Walls do not move, so the normals of the saved order are those of the positions.
         for (Index i = 0; i < n; ++i)
             wall_normal_[i] = ps_.kind[i] == ParticleKind::Wall && !walls_.empty()
@@ -555,6 +591,16 @@ public:
     }
 
 private:
+    // The energy budget's sums (docs/formulation.md, "Energy budget"). The loops that fill them
+    // run over blocks of tally_block consecutive rows of their list, each block summed in order
+    // by one thread into its own Tally; the blocks are then summed in order: the same bits on
+    // any thread count, and 1.5 bytes a particle instead of a row of scratch per particle.
+    using Tally = std::array<Real, 6>;
+    static constexpr Index tally_block = 64;
+    static Index tally_blocks(Index rows) {
+        return (rows + tally_block - 1) / tally_block;
+    }
+
     // ---- set-up ----
     void initialise_state() {
         const Index n = ps_.size();
@@ -613,6 +659,8 @@ private:
             moment_.assign(static_cast<std::size_t>(n), 1.0);
         if (s_.shifting > 0.0)
             grad_c_.assign(static_cast<std::size_t>(n), VecD::Zero());
+        tally_active_.assign(static_cast<std::size_t>(tally_blocks(n)), Tally{});
+        tally_fluid_.assign(static_cast<std::size_t>(tally_blocks(n)), Tally{});
     }
 
     // Sorting by cell every few rebuilds keeps neighbours close in memory. Only at the start of
@@ -754,64 +802,101 @@ private:
         const bool reconstruct = !grad_v_.empty();
         const bool need_L = mls_viscous || reconstruct;
         const Real eta2 = 0.01 * h * h;
+        const bool tally = tally_;
         // Pass 1: velocity divergence (and gradient), then the stress of every active particle.
         const Index na = static_cast<Index>(active_list_.size());
 #pragma omp parallel for schedule(static)
-        for (Index k = 0; k < na; ++k) {
-            const Index i = active_list_[static_cast<std::size_t>(k)];
-            const VecD vi = vel_kin_[i];
-            Real div = 0.0, moment = 0.0, gsum = 0.0;
-            MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
-            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
-                if (mls_.dWr[p] == 0) // in the skin, beyond the support: grad N_j = 0
-                    continue;
-                const Index j = table_.neighbors[p];
-                const VecD dv = vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
-                div += dv.dot(grad_N(p));
-                if (need_L)
-                    L.noalias() += dv * grad_N(p).transpose();
-                gsum += grad_N(p).norm();
-                if constexpr (Viscous) {
-                    if (normalise && j != i) {
-                        const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
-                                            .squaredNorm();
-                        moment -= ps_.volume[j] * mls_.kernel_gradient(p) * r2 * r2 / (r2 + eta2);
+        for (Index b = 0; b < tally_blocks(na); ++b) {
+            Tally part{}; // the energy budget's sums over this block, in order
+            const Index k_end = std::min(na, (b + 1) * tally_block);
+            for (Index k = b * tally_block; k < k_end; ++k) {
+                const Index i = active_list_[static_cast<std::size_t>(k)];
+                const VecD vi = vel_kin_[i];
+                Real div = 0.0, moment = 0.0, gsum = 0.0;
+                MatD L = MatD::Zero(); // L_ab = dv_a / dx_b
+                // The energy budget's fluid-only gradient, sum over fluid k of v_k grad N_k(x_i)^T
+                // (its trace div_f): sum_i v_i . (force of sigma_j on i) = -V_j sigma_j : L_f,j.
+                Real div_f = 0.0;
+                MatD L_f = MatD::Zero();
+                for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                    if (mls_.dWr[p] == 0) // in the skin, beyond the support: grad N_j = 0
+                        continue;
+                    const Index j = table_.neighbors[p];
+                    const VecD dv =
+                        vel_kin_[j] - vi; // sum_j grad N_j = 0: differences cut round-off
+                    div += dv.dot(grad_N(p));
+                    if (need_L)
+                        L.noalias() += dv * grad_N(p).transpose();
+                    gsum += grad_N(p).norm();
+                    if (tally && ps_.kind[j] == ParticleKind::Fluid) {
+                        div_f += vel_kin_[j].dot(grad_N(p));
+                        if (mls_viscous)
+                            L_f.noalias() += vel_kin_[j] * grad_N(p).transpose();
+                    }
+                    if constexpr (Viscous) {
+                        if (normalise && j != i) {
+                            const Real r2 = domain_.displacement(ps_.position[i], ps_.position[j])
+                                                .squaredNorm();
+                            moment -=
+                                ps_.volume[j] * mls_.kernel_gradient(p) * r2 * r2 / (r2 + eta2);
+                        }
                     }
                 }
+                div_[i] = div;
+                if (reconstruct)
+                    grad_v_[i] = L;
+                if (normalise) // at most a factor 2: the half-space value of a flat free surface
+                    moment_[i] = std::max(moment / Dim, 0.5);
+                Real pq = ps_.pressure[i];
+                if (s_.clip_tension && ps_.kind[i] == ParticleKind::Fluid)
+                    pq = std::max(pq, 0.0);
+                const Real p_clipped = pq;
+                Real eta_q = 0.0;
+                if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0) {
+                    const auto& eos = fluids_[ps_.fluid[i]].eos;
+                    eta_q = alpha * ps_.density[i] * eos.sound_speed() * h;
+                    const Real rate_q = eta_q * gsum * gsum / ps_.density[i];
+                    const Real cap = c_max_ / (s_.cfl * h);
+                    if (rate_q > cap)
+                        eta_q *= cap / rate_q;
+                    pq += -eta_q * div;
+                }
+                MatD sigma = -pq * MatD::Identity();
+                if (mls_viscous) {
+                    const MatD D = 0.5 * (L + L.transpose());
+                    sigma += 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
+                }
+                stress_[i] = sigma;
+                if (tally) {
+                    // Power of each part of sigma_i on the fluid, and the compression work of (8)
+                    // against the pressure work of (9) (zero where the two are adjoint).
+                    const Real V = ps_.volume[i], p = ps_.pressure[i];
+                    if (ps_.kind[i] == ParticleKind::Fluid) {
+                        part[rate_bulk] += V * (-eta_q * div) * div_f;
+                        part[rate_clip] += V * (p_clipped - p) * div_f;
+                        part[rate_pressure] += V * p * (div_f - div);
+                    } else {
+                        part[rate_pressure] += V * p * div_f;
+                    }
+                    Real phys = 0.0;
+                    if (mls_viscous) {
+                        const MatD D = 0.5 * (L + L.transpose());
+                        const MatD tau = 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
+                        phys = -V * tau.cwiseProduct(L_f).sum();
+                    }
+                    part[rate_physical] += phys;
+                }
+                // The nested (MLS of MLS) dissipative terms of this row, q and 2 mu D', move the
+                // force on a neighbour by at most V_i eta_i |grad N_k(x_i)| |grad N_n(x_i)| per
+                // unit velocity of neighbour k, with eta_i = alpha rho c0 h for q and 4 mu / 3 for
+                // 2 mu D' (the norm of v -> 2 mu D'(v g^T) n is at most 4/3 mu |v||g||n|): V_i
+                // eta_i sum_k |grad N_k(x_i)| is this row's share of the Gershgorin bound of their
+                // spectral radius (stable_dt, docs/formulation.md, Sec. 7).
+                Real eta = mls_viscous ? (4.0 / 3.0) * mu_[i] : 0.0;
+                eta += eta_q;
+                stiff_[i] = static_cast<float>(ps_.volume[i] * eta * gsum);
             }
-            div_[i] = div;
-            if (reconstruct)
-                grad_v_[i] = L;
-            if (normalise) // at most a factor 2: the half-space value of a flat free surface
-                moment_[i] = std::max(moment / Dim, 0.5);
-            Real pq = ps_.pressure[i];
-            if (s_.clip_tension && ps_.kind[i] == ParticleKind::Fluid)
-                pq = std::max(pq, 0.0);
-            Real eta_q = 0.0;
-            if (ps_.kind[i] == ParticleKind::Fluid && alpha > 0.0) {
-                const auto& eos = fluids_[ps_.fluid[i]].eos;
-                eta_q = alpha * ps_.density[i] * eos.sound_speed() * h;
-                const Real rate_q = eta_q * gsum * gsum / ps_.density[i];
-                const Real cap = c_max_ / (s_.cfl * h);
-                if (rate_q > cap)
-                    eta_q *= cap / rate_q;
-                pq += -eta_q * div;
-            }
-            MatD sigma = -pq * MatD::Identity();
-            if (mls_viscous) {
-                const MatD D = 0.5 * (L + L.transpose());
-                sigma += 2.0 * mu_[i] * (D - (D.trace() / 3.0) * MatD::Identity());
-            }
-            stress_[i] = sigma;
-            // The nested (MLS of MLS) dissipative terms of this row, q and 2 mu D', move the force
-            // on a neighbour by at most V_i eta_i |grad N_k(x_i)| |grad N_n(x_i)| per unit velocity
-            // of neighbour k, with eta_i = alpha rho c0 h for q and 4 mu / 3 for 2 mu D' (the norm
-            // of v -> 2 mu D'(v g^T) n is at most 4/3 mu |v||g||n|): V_i eta_i sum_k |grad N_k(x_i)|
-            // is this row's share of the Gershgorin bound of their spectral radius (stable_dt,
-            // docs/formulation.md, Sec. 7).
-            Real eta = mls_viscous ? (4.0 / 3.0) * mu_[i] : 0.0;
-            eta += eta_q;
-            stiff_[i] = static_cast<float>(ps_.volume[i] * eta * gsum);
+            tally_active_[static_cast<std::size_t>(b)] = part;
         }
         // Pass 2: momentum (9), mass (8) with density diffusion, fluid only (the motion (10) is in
         // the MLS pass).
@@ -823,128 +908,153 @@ private:
         // (Wall rows keep the zero rates mark_active() gave them.)
         const Index nf = static_cast<Index>(fluid_list_.size());
 #pragma omp parallel for schedule(static)
-        for (Index k = 0; k < nf; ++k) {
-            const Index i = fluid_list_[static_cast<std::size_t>(k)];
-            if (k + 1 < nf) // the next row's, while this one is summed
-                prefetch_transposed_grad_N(fluid_list_[static_cast<std::size_t>(k) + 1]);
-            VecD f = VecD::Zero(), gc = VecD::Zero();
-            Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
-            Real rate = 0.0; // Gershgorin bound of the dissipative terms' spectral radius, times m_i
-            [[maybe_unused]] VecD g_row = VecD::Zero(); // Plain: sum_j V_j grad N_i(x_j)
-            const std::int32_t fi = ps_.fluid[i];
-            const auto& eos = fluids_[fi].eos;
-            const Real rho_i = ps_.density[i];
-            const Real c2 = eos.sound_speed() * eos.sound_speed();
-            for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
-                if (mls_.dWr[p] == 0) // in the skin: N, grad N and grad W all vanish
-                    continue;
-                const Index j = table_.neighbors[p];
-                // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
-                const VecD gn_ij = grad_N(table_.transposed(p, j));
-                if constexpr (Plain) {
-                    // m_i dv_i/dt = sum_j V_i V_j (sigma_i + sigma_j) grad_i W_ij: the pair
-                    // forces are antisymmetric, as the consistent MLS gradients make them in (9)
-                    f.noalias() -= ps_.volume[j] * ((stress_[j] + stress_[i]) * gn_ij);
-                    g_row += ps_.volume[j] * gn_ij;
-                } else {
-                    f.noalias() -= ps_.volume[j] * (stress_[j] * gn_ij);
-                }
-                rate += stiff_[j] * gn_ij.norm();
-                if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
-                    continue;
-                // The pairwise terms share one displacement and the kernel gradient (and, for the
-                // shifting, the kernel value) of the MLS pass.
-                const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
-                const Real r2 = r.squaredNorm();
-                if (!(r2 > 0.0)) // coincident particles: no direction
-                    continue;
-                const Real dwr = mls_.kernel_gradient(p);
-                const VecD gw = dwr * r; // grad_i W_ij
-                const bool wall = ps_.kind[j] != ParticleKind::Fluid;
-                // One division for 1 / (r2 + eta2), which the pairwise terms share, and the
-                // viscosity's 1 / (rho_i + rho_j) (a wall neighbour has i's density): the loop
-                // waited on the divide unit.
-                const Real rho_sum = rho_i + (wall ? rho_i : ps_.density[j]);
-                const Real inv_r2_rho = 1.0 / ((r2 + eta2) * rho_sum);
-                const Real inv_r2 = rho_sum * inv_r2_rho;
-                if (viscosity) {
-                    // Monaghan (1992) artificial viscosity without the approaching-pairs switch:
-                    // a pairwise, antisymmetric, central force, so linear and angular momentum
-                    // are kept; acting on receding pairs too, it also damps the shear between
-                    // particle layers that consistent MLS gradients do not see. The reconstructed
-                    // part acts on the jump left after the linear reconstruction (Frontiere et
-                    // al. 2017); on an order-0 fallback row (spray) the gradient is not
-                    // consistent and it acts on the whole nodal jump.
-                    // a vr is alpha_av vr + alpha_rec vr_rec (written so that the run without the
-                    // reconstruction keeps its bits)
-                    Real vr = (vel_kin_[i] - vel_kin_[j]).dot(r), a = alpha_av;
-                    if (reconstruct) {
-                        Real vr_rec = vr;
-                        if (!mls_.fallback[static_cast<std::size_t>(i)] &&
-                            !mls_.fallback[static_cast<std::size_t>(j)])
-                            vr_rec -= reconstructed_jump(r, grad_v_[i], grad_v_[j]);
-                        vr = alpha_av * vr + alpha_rec * vr_rec;
-                        a = 1.0;
+        for (Index b = 0; b < tally_blocks(nf); ++b) {
+            Tally part{}; // the energy budget's sums over this block, in order
+            const Index k_end = std::min(nf, (b + 1) * tally_block);
+            for (Index k = b * tally_block; k < k_end; ++k) {
+                const Index i = fluid_list_[static_cast<std::size_t>(k)];
+                if (k + 1 < nf) // the next row's, while this one is summed
+                    prefetch_transposed_grad_N(fluid_list_[static_cast<std::size_t>(k) + 1]);
+                VecD f = VecD::Zero(), gc = VecD::Zero();
+                Real diff = 0.0, csum = shift ? ps_.volume[i] * kernel_.value(0.0) : 0.0;
+                Real rate =
+                    0.0; // Gershgorin bound of the dissipative terms' spectral radius, times m_i
+                Real power_av = 0.0, power_visc = 0.0;      // the energy budget's, if tally
+                [[maybe_unused]] VecD g_row = VecD::Zero(); // Plain: sum_j V_j grad N_i(x_j)
+                const std::int32_t fi = ps_.fluid[i];
+                const auto& eos = fluids_[fi].eos;
+                const Real rho_i = ps_.density[i];
+                const Real c2 = eos.sound_speed() * eos.sound_speed();
+                for (PairIndex p = table_.begin(i); p < table_.end(i); ++p) {
+                    if (mls_.dWr[p] == 0) // in the skin: N, grad N and grad W all vanish
+                        continue;
+                    const Index j = table_.neighbors[p];
+                    // m_i dv_i/dt = -sum_j V_j sigma_j grad N_i(x_j): grad N_i(x_j) is in row j.
+                    const VecD gn_ij = grad_N(table_.transposed(p, j));
+                    if constexpr (Plain) {
+                        // m_i dv_i/dt = sum_j V_i V_j (sigma_i + sigma_j) grad_i W_ij: the pair
+                        // forces are antisymmetric, as the consistent MLS gradients make them in
+                        // (9)
+                        f.noalias() -= ps_.volume[j] * ((stress_[j] + stress_[i]) * gn_ij);
+                        g_row += ps_.volume[j] * gn_ij;
+                    } else {
+                        f.noalias() -= ps_.volume[j] * (stress_[j] * gn_ij);
                     }
-                    const Real c_j =
-                        wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
-                    // -a (c_i + c_j) / 2 h v_ij . r_ij / (r2 + eta2) / ((rho_i + rho_j) / 2)
-                    const Real pi_ij = -a * (eos.sound_speed() + c_j) * h * vr * inv_r2_rho;
-                    const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
-                    f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
-                }
-                if (morris) {
-                    // Morris et al. (1997), eq. (8), times m_i: m_i m_j / (rho_i rho_j) = V_i V_j,
-                    // symmetric in i, j like (mu_i + mu_j) and x_ij . grad_i W_ij = dW/dr |x_ij|,
-                    // so the pair force is antisymmetric (linear momentum kept) but along v_ij,
-                    // not x_ij (angular momentum not kept exactly). dW/dr < 0: the force pulls
-                    // v_i towards v_j. A wall neighbour enters with its volume, its extrapolated
-                    // mu_ and its mirrored velocity (no slip: -v~, so the wall surface is at rest).
-                    Real k = ps_.volume[i] * ps_.volume[j] * (mu_[i] + mu_[j]) * dwr * r2 * inv_r2;
-                    if (normalise) // symmetric in i, j for fluid pairs; a wall row's moment is
-                                   // truncated by the wall's outer edge: i's alone is used
-                        k *= wall ? 1.0 / moment_[i] : 2.0 / (moment_[i] + moment_[j]);
-                    f.noalias() += k * (vel_kin_[i] - vel_kin_[j]);
-                    rate += 2.0 * std::abs(k); // the diagonal and the neighbour's entry
-                }
-                if (shift) {
-                    const Real w = Real(mls_.W[p]);
-                    const Real q = w * inv_w_dx, q2 = q * q;
-                    csum += ps_.volume[j] * w;
-                    gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;
-                }
-                const bool same = !multi_fluid_ || ps_.fluid[j] == fi;
-                if (delta > 0.0 && !wall && (same || s_.density_diffusion_interfaces)) {
-                    // Molteni & Colagrossi (2009) / Antuono et al. (2010) diffusion, hydrostatic
-                    // part removed (drho_H = rho0 g . r / c0^2), symmetric kernel gradient.
-                    Real rho_j = ps_.density[j];
-                    Real rho0_h = eos.rest_density();
-                    if (!same) {
-                        // Across an interface the density jumps but the pressure does not: j
-                        // enters as the density fluid i would have at j's pressure, and the
-                        // hydrostatic part takes the mean of the two rest densities. Without
-                        // this a particle caught inside the other fluid cannot relax its
-                        // pressure (measured: a 1000 kg/m3 particle squeezed to 244 kPa in a
-                        // corner of 2000 kg/m3 fluid at 0 Pa, then shot out at 33 m/s).
-                        const auto& eos_j = fluids_[ps_.fluid[j]].eos;
-                        const Real p_j =
-                            std::max(ps_.pressure[j], eos.background() - 0.5 * eos.bulk_modulus());
-                        rho_j = eos.density(p_j);
-                        rho0_h = 0.5 * (rho0_h + eos_j.rest_density());
+                    rate += stiff_[j] * gn_ij.norm();
+                    if (j == i || (!viscosity && delta <= 0.0 && !morris && !shift))
+                        continue;
+                    // The pairwise terms share one displacement and the kernel gradient (and, for
+                    // the shifting, the kernel value) of the MLS pass.
+                    const VecD r = domain_.displacement(ps_.position[i], ps_.position[j]);
+                    const Real r2 = r.squaredNorm();
+                    if (!(r2 > 0.0)) // coincident particles: no direction
+                        continue;
+                    const Real dwr = mls_.kernel_gradient(p);
+                    const VecD gw = dwr * r; // grad_i W_ij
+                    const bool wall = ps_.kind[j] != ParticleKind::Fluid;
+                    // One division for 1 / (r2 + eta2), which the pairwise terms share, and the
+                    // viscosity's 1 / (rho_i + rho_j) (a wall neighbour has i's density): the loop
+                    // waited on the divide unit.
+                    const Real rho_sum = rho_i + (wall ? rho_i : ps_.density[j]);
+                    const Real inv_r2_rho = 1.0 / ((r2 + eta2) * rho_sum);
+                    const Real inv_r2 = rho_sum * inv_r2_rho;
+                    if (viscosity) {
+                        // Monaghan (1992) artificial viscosity without the approaching-pairs
+                        // switch: a pairwise, antisymmetric, central force, so linear and angular
+                        // momentum are kept; acting on receding pairs too, it also damps the shear
+                        // between particle layers that consistent MLS gradients do not see. The
+                        // reconstructed part acts on the jump left after the linear reconstruction
+                        // (Frontiere et al. 2017); on an order-0 fallback row (spray) the gradient
+                        // is not consistent and it acts on the whole nodal jump. a vr is alpha_av
+                        // vr + alpha_rec vr_rec (written so that the run without the reconstruction
+                        // keeps its bits)
+                        Real vr = (vel_kin_[i] - vel_kin_[j]).dot(r), a = alpha_av;
+                        if (reconstruct) {
+                            Real vr_rec = vr;
+                            if (!mls_.fallback[static_cast<std::size_t>(i)] &&
+                                !mls_.fallback[static_cast<std::size_t>(j)])
+                                vr_rec -= reconstructed_jump(r, grad_v_[i], grad_v_[j]);
+                            vr = alpha_av * vr + alpha_rec * vr_rec;
+                            a = 1.0;
+                        }
+                        const Real c_j =
+                            wall ? eos.sound_speed() : fluids_[ps_.fluid[j]].eos.sound_speed();
+                        // -a (c_i + c_j) / 2 h v_ij . r_ij / (r2 + eta2) / ((rho_i + rho_j) / 2)
+                        const Real pi_ij = -a * (eos.sound_speed() + c_j) * h * vr * inv_r2_rho;
+                        const Real m_j = wall ? rho_i * ps_.volume[j] : ps_.mass[j];
+                        f.noalias() -= (ps_.mass[i] * m_j * pi_ij) * gw;
+                        if (tally)
+                            power_av -= (ps_.mass[i] * m_j * pi_ij) * gw.dot(vel_kin_[i]);
                     }
-                    const Real drh = rho0_h * g_.dot(-r) / c2; // rho_H,j - rho_H,i
-                    const Real psi = 2.0 * ((rho_j - rho_i) - drh);
-                    diff += psi * ps_.volume[j] * (-r).dot(gw) * inv_r2;
+                    if (morris) {
+                        // Morris et al. (1997), eq. (8), times m_i: m_i m_j / (rho_i rho_j) = V_i
+                        // V_j, symmetric in i, j like (mu_i + mu_j) and x_ij . grad_i W_ij = dW/dr
+                        // |x_ij|, so the pair force is antisymmetric (linear momentum kept) but
+                        // along v_ij, not x_ij (angular momentum not kept exactly). dW/dr < 0: the
+                        // force pulls v_i towards v_j. A wall neighbour enters with its volume, its
+                        // extrapolated mu_ and its mirrored velocity (no slip: -v~, so the wall
+                        // surface is at rest).
+                        Real k =
+                            ps_.volume[i] * ps_.volume[j] * (mu_[i] + mu_[j]) * dwr * r2 * inv_r2;
+                        if (normalise) // symmetric in i, j for fluid pairs; a wall row's moment is
+                                       // truncated by the wall's outer edge: i's alone is used
+                            k *= wall ? 1.0 / moment_[i] : 2.0 / (moment_[i] + moment_[j]);
+                        f.noalias() += k * (vel_kin_[i] - vel_kin_[j]);
+                        if (tally)
+                            power_visc += k * (vel_kin_[i] - vel_kin_[j]).dot(vel_kin_[i]);
+                        rate += 2.0 * std::abs(k); // the diagonal and the neighbour's entry
+                    }
+                    if (shift) {
+                        const Real w = Real(mls_.W[p]);
+                        const Real q = w * inv_w_dx, q2 = q * q;
+                        csum += ps_.volume[j] * w;
+                        gc.noalias() += (ps_.volume[j] * (1.0 + 0.2 * q2 * q2)) * gw;
+                    }
+                    const bool same = !multi_fluid_ || ps_.fluid[j] == fi;
+                    if (delta > 0.0 && !wall && (same || s_.density_diffusion_interfaces)) {
+                        // Molteni & Colagrossi (2009) / Antuono et al. (2010) diffusion,
+                        // hydrostatic part removed (drho_H = rho0 g . r / c0^2), symmetric kernel
+                        // gradient.
+                        Real rho_j = ps_.density[j];
+                        Real rho0_h = eos.rest_density();
+                        if (!same) {
+                            // Across an interface the density jumps but the pressure does not: j
+                            // enters as the density fluid i would have at j's pressure, and the
+                            // hydrostatic part takes the mean of the two rest densities. Without
+                            // this a particle caught inside the other fluid cannot relax its
+                            // pressure (measured: a 1000 kg/m3 particle squeezed to 244 kPa in a
+                            // corner of 2000 kg/m3 fluid at 0 Pa, then shot out at 33 m/s).
+                            const auto& eos_j = fluids_[ps_.fluid[j]].eos;
+                            const Real p_j = std::max(ps_.pressure[j],
+                                                      eos.background() - 0.5 * eos.bulk_modulus());
+                            rho_j = eos.density(p_j);
+                            rho0_h = 0.5 * (rho0_h + eos_j.rest_density());
+                        }
+                        const Real drh = rho0_h * g_.dot(-r) / c2; // rho_H,j - rho_H,i
+                        const Real psi = 2.0 * ((rho_j - rho_i) - drh);
+                        diff += psi * ps_.volume[j] * (-r).dot(gw) * inv_r2;
+                    }
+                }
+                // Plain: sigma_i's share, |sum_j V_j grad N_i(x_j)| eta_i sum_k |grad N_k(x_i)|
+                if constexpr (Plain)
+                    rate += stiff_[i] / ps_.volume[i] * g_row.norm();
+                acc_[i] = f / ps_.mass[i] + g_;
+                dissipation_rate_[i] = static_cast<float>(rate / ps_.mass[i]);
+                drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
+                if (shift) // a truncated support (free surface): no shift, it would push outwards
+                    grad_c_[i] = csum < 0.9 ? VecD::Zero() : gc;
+                if (tally) {
+                    part[rate_artificial] += power_av;
+                    part[rate_physical] += power_visc;
+                    part[rate_diffusion] += ps_.mass[i] * ps_.pressure[i] / (rho_i * rho_i) *
+                                            (delta * h * eos.sound_speed() * diff);
+                    // Plain: sigma_i's own share, -v_i . sigma_i sum_j V_j grad N_i(x_j), is not
+                    // split into its parts
+                    if constexpr (Plain)
+                        part[rate_pressure] -= vel_kin_[i].dot(stress_[i] * g_row);
                 }
             }
-            // Plain: sigma_i's share, |sum_j V_j grad N_i(x_j)| eta_i sum_k |grad N_k(x_i)|
-            if constexpr (Plain)
-                rate += stiff_[i] / ps_.volume[i] * g_row.norm();
-            acc_[i] = f / ps_.mass[i] + g_;
-            dissipation_rate_[i] = static_cast<float>(rate / ps_.mass[i]);
-            drho_[i] = -rho_i * div_[i] + delta * h * eos.sound_speed() * diff;
-            if (shift) // a truncated support (free surface): no shift, it would push outwards
-                grad_c_[i] = csum < 0.9 ? VecD::Zero() : gc;
+            tally_fluid_[static_cast<std::size_t>(b)] = part;
         }
     }
 
@@ -970,12 +1080,82 @@ private:
     // Particle shifting (see the header): grad C of the half-step evaluation, the velocity of the
     // new state; the fields are not corrected for the shift (docs/formulation.md, Sec. 7).
     // scale = A h dt, cap = the largest shift (step() calls it in its corrector loop).
-    void shift_particle(Index i, Real scale, Real cap) {
+    // Returns the shift.
+    VecD shift_particle(Index i, Real scale, Real cap) {
         VecD dr = -(scale * ps_.velocity[i].norm()) * grad_c_[i];
         const Real len = dr.norm();
         if (len > cap)
             dr *= cap / len;
         ps_.position[i] = domain_.wrap(ps_.position[i] + dr);
+        return dr;
+    }
+
+    // ---- the energy budget (docs/formulation.md, "Energy budget") ----
+    // The midpoint evaluation fills the rate_ slots of the block sums (powers, W), which
+    // add_rate_tally() adds up before the corrector reuses the fluid blocks for the step_ slots
+    // (J).
+    static constexpr int rate_bulk = 0, rate_clip = 1, rate_pressure = 2, rate_physical = 3,
+                         rate_artificial = 4, rate_diffusion = 5;
+    static constexpr int step_motion = 0, step_integration = 1, step_clip = 2, step_shift = 3,
+                         step_push_out = 4;
+
+    void add_rate_tally(Real dt) {
+        Tally s{};
+        const auto na =
+            static_cast<std::size_t>(tally_blocks(static_cast<Index>(active_list_.size())));
+        const auto nf =
+            static_cast<std::size_t>(tally_blocks(static_cast<Index>(fluid_list_.size())));
+        for (std::size_t b = 0; b < na; ++b) // pass 1: every active row
+            for (int k = 0; k < 6; ++k)
+                s[k] += tally_active_[b][k];
+        for (std::size_t b = 0; b < nf; ++b) // pass 2: the fluid rows
+            for (int k = 0; k < 6; ++k)
+                s[k] += tally_fluid_[b][k];
+        auto& w = budget_.work;
+        w[EnergyBudget::BulkViscosity] += dt * s[rate_bulk];
+        w[EnergyBudget::TensionClip] += dt * s[rate_clip];
+        w[EnergyBudget::Pressure] += dt * s[rate_pressure];
+        w[EnergyBudget::PhysicalViscosity] += dt * s[rate_physical];
+        w[EnergyBudget::ArtificialViscosity] += dt * s[rate_artificial];
+        w[EnergyBudget::DensityDiffusion] += dt * s[rate_diffusion];
+    }
+
+    // The corrector's share of fluid particle i from the midpoint state: gravity's work with v
+    // against the potential energy's change with x_dot, and the time-integration error, E's
+    // change over the step less dt times the midpoint power (kinetic: m dt (v_bar - v_half) . a;
+    // internal: the change of e over the step by Simpson's rule on p / rho^2, exact to
+    // O(drho^5), less dt (p / rho^2) drho/dt at the midpoint), and the density floor's change of
+    // the internal energy.
+    void tally_step(Index i, Real dt, Tally& t) const {
+        const Real m = ps_.mass[i];
+        const VecD& vh = ps_.velocity[i];
+        const VecD v1 = v0_[i] + dt * acc_[i];
+        const auto& eos = fluids_[ps_.fluid[i]].eos;
+        const Real r0 = rho0_[i], rh = ps_.density[i], r1 = r0 + dt * drho_[i];
+        const Real rm = 0.5 * (r0 + r1);
+        auto f = [&eos](Real r) { return eos.pressure(r) / (r * r); };
+        const Real du = m * (r1 - r0) / 6.0 * (f(r0) + 4.0 * f(rm) + f(r1));
+        t[step_motion] += dt * m * g_.dot(vh - xdot_[i]);
+        t[step_integration] += m * dt * (0.5 * (v0_[i] + v1) - vh).dot(acc_[i]) + du -
+                               dt * m * ps_.pressure[i] / (rh * rh) * drho_[i];
+        const Real rb = bounded_density(i, r1);
+        if (rb != r1)
+            t[step_clip] += m * (eos.internal_energy(rb) - eos.internal_energy(r1));
+    }
+
+    void add_step_tally() {
+        Tally s{};
+        const auto nf =
+            static_cast<std::size_t>(tally_blocks(static_cast<Index>(fluid_list_.size())));
+        for (std::size_t b = 0; b < nf; ++b)
+            for (int k = 0; k < 5; ++k)
+                s[k] += tally_fluid_[b][k];
+        auto& w = budget_.work;
+        w[EnergyBudget::Motion] += s[step_motion];
+        w[EnergyBudget::TensionClip] += s[step_clip];
+        w[EnergyBudget::Shifting] += s[step_shift];
+        w[EnergyBudget::PushOut] += s[step_push_out];
+        budget_.time_integration += s[step_integration];
     }
 
     // The state of the fluid particles at the start of the step, which the predictor, the
@@ -1059,14 +1239,19 @@ private:
 
     // The push-out of one fluid particle (the predictor's and corrector's loops, and
     // enforce_walls() for the initial lattice); true if it was moved.
-    bool push_out_of_walls(Index i, Real margin) {
+    // With energy, the energy it changes: -m g . dx of the move and -m (v . n)^2 / 2 of the
+    // velocity into the wall.
+    bool push_out_of_walls(Index i, Real margin, Real* energy = nullptr) {
         VecD& x = ps_.position[i];
+        const VecD before = x;
         if (!walls_.push_out(x, margin))
             return false;
         const VecD nrm = walls_.outward_normal(x);
         const Real vn = ps_.velocity[i].dot(nrm);
         if (vn < 0.0)
             ps_.velocity[i] -= vn * nrm;
+        if (energy)
+            *energy = -ps_.mass[i] * (g_.dot(x - before) + (vn < 0.0 ? 0.5 * vn * vn : 0.0));
         return true;
     }
 
@@ -1229,6 +1414,10 @@ private:
     std::int64_t steps_ = 0, evaluations_ = 0, wall_corrections_ = 0, fallback_total_ = 0;
     std::int64_t rebuilds_since_sort_ = 0, rejected_ = 0, density_reinits_ = 0;
     std::vector<Real> reinit_ratio_; // reinit_density's buffer, kept so the step does not allocate
+    std::vector<Tally> tally_active_, tally_fluid_; ///< block sums of pass 1 / of the fluid rows
+
+    bool tally_ = false; ///< the evaluation fills the rate_ slots
+    EnergyBudget budget_;
     Real lattice_number_density_ = 0.0; // sum_k W(|k| dx): fixed by the kernel and dx
 };
 

@@ -7,6 +7,7 @@
 // sort at other steps and drift away from the uninterrupted run in the last bits.
 #include "mlsph/core/particle_set.hpp"
 #include "mlsph/core/types.hpp"
+#include "mlsph/solver/energy_budget.hpp"
 
 #include <cstdint>
 #include <limits>
@@ -28,6 +29,7 @@ struct SolverState {
     std::int64_t rejected_steps = 0;
     std::int64_t rebuilds_since_sort = 0; ///< the cell-sort schedule
     std::int64_t neighbour_builds = 0;
+    EnergyBudget energy; ///< cumulative: a restart goes on adding to the same sums
     /// Positions at the last neighbour build, in the current order: they decide when the next
     /// rebuild (and so the next sort) happens, and the table is rebuilt from them on restore.
     std::vector<Vec<Dim>> rebuild_reference;

@@ -16,11 +16,19 @@ CASE = "cases/damfront.toml"
 A, G = 1.0, 9.81
 T_SCALE = math.sqrt(2 * G / A)   # T = t sqrt(2 g / a)
 T_CMP = 3.0                      # compare up to T = 3 (the front reaches the far wall at T ~ 3.3)
-TARGET_KO = 0.05                 # mean relative front error against Koshizuka & Oka at a/dx = 50
-# Fast variant (a/dx = 12.5, to T = 3): measured 5.5 % against K&O (this script, --quick; 5.0 %
-# before the case file turned particle shifting on). A broken pressure gradient or gravity moves
-# the front by order one; the limit is twice the measured value.
+# The gate-opening correction published with the Lethe project's dam-break example: the
+# simulation's curve is shifted later by 0.175 in T (the simulated front at T_sim is compared with
+# the experiment at T_sim + 0.175), which takes off the lead a computation released at once has
+# over experiments whose gate takes a finite time to lift.
+T_GATE = 0.175
+TARGET_GATE = 0.04               # mean relative front error against each experiment, corrected, a/dx = 50
+# Fast variant (a/dx = 12.5, to T = 3): measured 5.5 % against K&O uncorrected (this script,
+# --quick; 5.0 % before the case file turned particle shifting on), and with the gate correction
+# 7.2 % against K&O and 4.1 % against M&M (at this resolution the gate-corrected error against
+# K&O is the larger: the coarse front leads less). A broken pressure gradient or
+# gravity moves the front by order one; the limits are twice the measured values.
 QUICK_LIMIT_KO = 0.11
+QUICK_LIMIT_GATE_KO, QUICK_LIMIT_GATE_MM = 0.144, 0.082
 
 
 def resolutions():
@@ -54,16 +62,30 @@ def front(run):
     return c["time"] * T_SCALE, (c["front_max_x_water"] + 0.5 * run.meta["dx"]) / A
 
 
-def at_points(run, ref):
-    """(T, Z_exp, Z_sim) at the experimental points compared: 0 < T <= T_CMP, within the run."""
+def at_points(run, ref, shift=0.0):
+    """(T, Z_exp, Z_sim) at the experimental points compared: 0 < T <= T_CMP, within the run.
+    With `shift`, the simulation's curve is moved later by that much in T: the experiment at T
+    is compared with the simulated front at T - shift (the column at rest, Z = 1, before T = 0)."""
     T, Z = front(run)
-    sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] <= T[-1])
-    return ref["T"][sel], ref["Z"][sel], np.interp(ref["T"][sel], T, Z)
+    sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] - shift <= T[-1])
+    te = ref["T"][sel]
+    zs = np.where(te - shift < T[0], 1.0, np.interp(te - shift, T, Z))
+    return te, ref["Z"][sel], zs
 
 
-def errors(run, ref):
-    _, ze, zs = at_points(run, ref)
+def errors(run, ref, shift=0.0):
+    _, ze, zs = at_points(run, ref, shift)
     return float(np.mean(np.abs(zs - ze) / ze)), len(ze)
+
+
+def between(a, b):
+    """The same measure between two experiments: b's curve (with Z = 1 at T = 0) linearly
+    interpolated at a's points with 0 < T <= T_CMP, mean |Z_b - Z_a| / Z_a."""
+    sel = (a["T"] > 0) & (a["T"] <= T_CMP) & (a["T"] <= b["T"].max())
+    tb, zb = np.concatenate(([0.0], b["T"])), np.concatenate(([1.0], b["Z"]))
+    k = np.argsort(tb)
+    zi = np.interp(a["T"][sel], tb[k], zb[k])
+    return float(np.mean(np.abs(zi - a["Z"][sel]) / a["Z"][sel])), int(sel.sum())
 
 
 def front_speed(T, Z, lo=1.5, hi=T_CMP):
@@ -82,10 +104,11 @@ def analyse(rs, figdir):
         s = r.summary()
         e_mm, n_mm = errors(r, mm)
         e_ko, n_ko = errors(r, ko)
-        errs[r.meta["adx"]] = (e_mm, e_ko)
+        g_mm, g_ko = errors(r, mm, T_GATE)[0], errors(r, ko, T_GATE)[0]
+        errs[r.meta["adx"]] = (e_mm, e_ko, g_mm, g_ko)
         rows.append([fmt(r.meta["adx"]), fmt(s["fluid_particles"]), fmt(s["particles"]),
                      f"{r.reached() * T_SCALE:.2f} (of {r.meta['T_end']:g})",
-                     run_status(s), pct(e_mm), pct(e_ko), wall_time(s)])
+                     run_status(s), pct(e_mm), pct(e_ko), pct(g_mm), pct(g_ko), wall_time(s)])
     # observed order of the self-convergence of the front curve (T <= 3)
     order_rows = []
     curves = {r.meta["adx"]: front(r) for r in main}
@@ -101,9 +124,11 @@ def analyse(rs, figdir):
                            fmt(observed_order(d1, d2, b / a))])
     # Where the error is: each experimental point at the target's resolution (or the finest).
     tr = ([r for r in main if r.meta["adx"] == 50] or main[-1:])[0]
-    point_rows = [[name, f"{te:.3f}", f"{ze:.3f}", f"{zs:.3f}", f"{100 * (zs - ze) / ze:+.1f} %"]
+    point_rows = [[name, f"{te:.3f}", f"{ze:.3f}", f"{zs:.3f}", f"{100 * (zs - ze) / ze:+.1f} %",
+                   f"{zg:.3f}", f"{100 * (zg - ze) / ze:+.1f} %"]
                   for name, ref in (("Martin & Moyce", mm), ("Koshizuka & Oka", ko))
-                  for te, ze, zs in zip(*at_points(tr, ref))]
+                  for (te, ze, zs), zg in zip(zip(*at_points(tr, ref)),
+                                              at_points(tr, ref, T_GATE)[2])]
     ko_diff = [(te, (zs - ze) / ze) for te, ze, zs in zip(*at_points(tr, ko))]
     # the MLS variants at the coarsest resolution
     var_rows = variant_rows([r for r in rs if r.meta["adx"] == res[0]], "adx",
@@ -127,14 +152,21 @@ def analyse(rs, figdir):
 
     targets, checks, notes = [], [], []
     if OPT.quick:
-        e_ko = errs[res[0]][1]
-        checks.append(check(f"mean relative front error vs Koshizuka & Oka, a/dx = {res[0]:g}",
-                            e_ko, QUICK_LIMIT_KO))
+        e_mm, e_ko, g_mm, g_ko = errs[res[0]]
+        checks += [check(f"mean relative front error vs Koshizuka & Oka, a/dx = {res[0]:g}",
+                         e_ko, QUICK_LIMIT_KO),
+                   check(f"the same with the gate correction ({T_GATE:g} in T), a/dx = {res[0]:g}",
+                         g_ko, QUICK_LIMIT_GATE_KO),
+                   check(f"mean relative front error vs Martin & Moyce with the gate correction, "
+                         f"a/dx = {res[0]:g}", g_mm, QUICK_LIMIT_GATE_MM)]
     if 50 in errs:
-        e_ko = errs[50][1]
-        targets.append(target_below("mean relative front error vs Koshizuka & Oka at a/dx = 50",
-                                    e_ko, TARGET_KO, "< 5 %"))
-        checks.append(check("front error vs K&O at a/dx = 50", e_ko, TARGET_KO))
+        e_mm, e_ko, g_mm, g_ko = errs[50]
+        for name, g in (("Koshizuka & Oka", g_ko), ("Martin & Moyce", g_mm)):
+            targets.append(target_below(f"mean relative front error vs {name} at a/dx = 50, "
+                                        f"gate correction {T_GATE:g} in T", g, TARGET_GATE,
+                                        "< 4 %"))
+            checks.append(check(f"front error vs {name} at a/dx = 50, gate-corrected", g,
+                                TARGET_GATE))
     for r in main:
         if r.meta["T_end"] >= 8:
             ok = r.summary()["exit_code"] == 0
@@ -176,35 +208,62 @@ def analyse(rs, figdir):
                  + f", at a/dx = {res[0]:g}). The error against K&O is "
                  + "; ".join(f"{pct(errors(r, ko)[0])} ({r.meta['variant']})" for r in shifted)
                  + ".")
+    d_ko_mm, n1 = between(ko, mm)
+    d_mm_ko, n2 = between(mm, ko)
+    raw = errs.get(tr.meta["adx"], (float("nan"),) * 4)
     gate = ("The gate is lifted in a finite time in both experiments, while the computation "
-            "releases the column at once, so the experimental fronts start late; no time shift is "
-            "applied for it.")
+            "releases the column at once, so the experimental fronts start late and the computed "
+            "one leads (the sign note). The correction published with the Lethe project's "
+            f"dam-break example takes {T_GATE:g} in T off that lead: the simulation's curve is "
+            f"shifted later by {T_GATE:g} (the simulated front at T_sim is compared with the "
+            f"experiment at T_sim + {T_GATE:g}). Shifting it later is the direction that reduces "
+            "a lead: a front that is ahead of the experiment at the same T is, with the shift, "
+            "compared with the experiment's front at a later T, which is further on. The shift "
+            "is the published one, not fitted here. Columns 'gate-corrected' of the first "
+            "table, and the last two of the per-point table.")
     if len(ko_diff) >= 2:
-        gate += (f" That is not where most of the error is: at a/dx = {tr.meta['adx']:g} the "
-                 f"computed front is {100 * ko_diff[0][1]:+.1f} % off Koshizuka & Oka at "
-                 f"T = {ko_diff[0][0]:.2f} and {100 * ko_diff[-1][1]:+.1f} % at "
-                 f"T = {ko_diff[-1][0]:.2f} (table 'Front at each experimental point'): the "
-                 "difference grows with T, as a faster front's does, where a late start alone "
-                 "would give a difference that shrinks relative to the distance run.")
+        gate += (f" Uncorrected, at a/dx = {tr.meta['adx']:g} the computed front is "
+                 f"{100 * ko_diff[0][1]:+.1f} % off Koshizuka & Oka at T = {ko_diff[0][0]:.2f} "
+                 f"and {100 * ko_diff[-1][1]:+.1f} % at T = {ko_diff[-1][0]:.2f}: the lead "
+                 "does not shrink with the distance run, as a late start alone would make it, "
+                 "so part of it is a faster front (the front-speed note), which the correction "
+                 "does not remove.")
     notes.append(gate)
+    notes.append(
+        "Why the raw 5 % target against Koshizuka & Oka is retired: no published simulation "
+        "matches Martin & Moyce or Koshizuka & Oka within 5 % over 0 < T <= 3 without a time "
+        "correction (issue 18), and the two experiments disagree with each other by a "
+        "comparable amount. With this section's measure (mean |Z_b - Z_a| / Z_a at a's points with 0 < T <= 3, b "
+        f"linearly interpolated, Z = 1 at T = 0), Martin & Moyce read at Koshizuka & Oka's "
+        f"{n1} points differ from them by {pct(d_ko_mm)}, and Koshizuka & Oka read at Martin & "
+        f"Moyce's {n2} points by {pct(d_mm_ko)}. A raw target tighter than the experiments' "
+        "own spread measures the gate, not the solver. The target is now the gate-corrected "
+        f"error, below {pct(TARGET_GATE)} against each experiment at a/dx = 50; the raw errors "
+        f"stay in the tables (at a/dx = {tr.meta['adx']:g}: {pct(raw[0])} against Martin & "
+        f"Moyce, {pct(raw[1])} against Koshizuka & Oka).")
     setup = (f"Column a x 2a, a = 1 m, against the left wall of a tank 4a long (walls left, right, "
              f"bottom; free slip), water rho0 = 1000 kg/m3, c0 = 62.6 m/s = 10 sqrt(2 g 2a), "
              f"Wendland C2, h = 1.3 dx, default stabilised mode with particle shifting A = 1. Front: the largest x of a fluid "
              f"particle inside the tank plus dx/2 (CSV column front_max_x_water), Z = front / a, "
              f"T = t sqrt(2g/a). Error: mean over the experimental points with 0 < T <= {T_CMP:g} "
              f"of |Z_sim(T) - Z_exp| / Z_exp, Z_sim linearly interpolated in T (the CSV rows are "
-             f"every 5 ms). References: `{mm_path}`, `{ko_path}`. Case file `{CASE}`.")
+             f"every 5 ms); gate-corrected: the same with Z_sim taken at T - {T_GATE:g} (the Lethe "
+             f"project's correction, below). References: `{mm_path}`, `{ko_path}`. Case file `{CASE}`.")
     return dict(
         setup=setup, figures=[figname],
         tables=[dict(title="Front error against the experiments (T <= 3)",
                      columns=["a/dx", "fluid particles", "particles", "reached T", "run",
-                              "error vs M&M", "error vs K&O", "wall time [s]"], rows=rows),
+                              "error vs M&M", "error vs K&O",
+                              f"error vs M&M, gate-corrected ({T_GATE:g})",
+                              f"error vs K&O, gate-corrected ({T_GATE:g})", "wall time [s]"],
+                     rows=rows),
                 dict(title="Self-convergence of the front curve (mean |Z_coarse - Z_fine| over 0.2 <= T <= 3)",
                      columns=["a/dx", "diff coarse", "diff fine", "observed order"], rows=order_rows),
                 dict(title=f"Front at each experimental point (a/dx = {tr.meta['adx']:g}; "
                            "difference relative to the experiment, positive: the computed front "
                            "leads)",
-                     columns=["experiment", "T", "Z (exp)", "Z (sim)", "difference"],
+                     columns=["experiment", "T", "Z (exp)", "Z (sim)", "difference",
+                              f"Z (sim) at T - {T_GATE:g}", "difference, gate-corrected"],
                      rows=point_rows),
                 dict(title=f"MLS variants at a/dx = {res[0]:g} (to T = 3)",
                      columns=["variant", "a/dx", "error vs M&M", "error vs K&O", "run", "wall time [s]"],

@@ -139,6 +139,9 @@ def analyse(rs, figdir):
     for r in main:
         T, Z = front(r)
         ax.plot(T, Z, label=f"mlsph a/dx = {r.meta['adx']:g}")
+    T, Z = front(tr)
+    ax.plot(T + T_GATE, Z, "k--", lw=0.8,
+            label=f"mlsph a/dx = {tr.meta['adx']:g}, shifted later by {T_GATE:g} (gate correction)")
     ax.plot(mm["T"], mm["Z"], "ks", mfc="none", label="Martin & Moyce (1952)")
     ax.plot(ko["T"], ko["Z"], "r^", mfc="none", label="Koshizuka & Oka (1996)")
     ax.axvline(T_CMP, color="0.7", lw=0.8, ls="--")

@@ -240,6 +240,14 @@ def rms_against(t, p, tr, pr, window=WALL_WINDOW, step=0.005):
     return float(np.sqrt(np.mean((np.interp(g, t, p) - np.interp(g, tr, pr, left=0.0)) ** 2)))
 
 
+def bias_against(t, p, tr, pr, window=(3.0, 6.0), step=0.005):
+    """The mean difference (reading minus reference) over the window, cut at the run's end: the
+    systematic part of the RMS difference, after the impact."""
+    g = np.arange(window[0], min(window[1], t[-1]) + 1e-9, step)
+    return float(np.mean(np.interp(g, t, p) - np.interp(g, tr, pr, left=0.0))) if len(g) else \
+        float("nan")
+
+
 def support_radius(n):
     """The kernel support radius 2h [m] at H/dx = n (Wendland C2, the case file's h/dx)."""
     with open(os.path.join(ROOT, CASE), "rb") as f:
@@ -399,6 +407,8 @@ def analyse(rs, figdir):
             wall[r.meta["n"], y] = (es, ef, eu)
             wall_rows.append([fmt(r.meta["n"]), f"{y} mm", fmt(es, 3), fmt(ef, 3),
                               "wall force" if use[y] == "wall_force" else "Shepard", fmt(eu, 3),
+                              " / ".join(f"{bias_against(*signal(r, c), tr, pr):+.3f}"
+                                         for c in (cs, cf)),
                               f"{max(signal(r, cs if use[y] == 'shepard' else cf)[1]):.2f} / "
                               f"{max(pr):.2f}"])
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
@@ -614,9 +624,11 @@ def analyse(rs, figdir):
                                    f"{WALL_WINDOW[0]:g} <= t* <= {WALL_WINDOW[1]:g} [rho g H], "
                                    "8.4 mm sensors on the downstream wall",
                              columns=["H/dx", "centre", "Shepard", "wall force", "reading used",
-                                      "RMS (used)", "largest p* (used / De Courcy)"],
+                                      "RMS (used)", "mean difference over 3 <= t* <= 6 "
+                                      "(Shepard / wall force)",
+                                      "largest p* (used / De Courcy)"],
                              rows=wall_rows or [["none (runs without the wall sensors)", "", "",
-                                                 "", "", "", ""]]),
+                                                 "", "", "", "", ""]]),
                         dict(title="Impact peak at P1 (the retired targets' measure; see the notes)",
                              columns=["H/dx", "fluid particles", "particles", "reached t*",
                                       "peak t* (sim)", "peak t* (exp)", "time error",

@@ -395,7 +395,8 @@ def analyse(rs, figdir):
     _, faces = case_geometry()
     dc = {y: decourcy(y) for y, _, _ in WALL_SENSORS}
     use = {y: wall_reading(y, faces) for y, _, _ in WALL_SENSORS}
-    wall, wall_rows = {}, []  # wall[n, y] = (Shepard RMS, wall-force RMS, used RMS)
+    # wall[n, y] = (Shepard RMS, wall-force RMS, used RMS, Shepard and wall-force mean differences)
+    wall, wall_rows = {}, []
     for r in main:
         cols = r.csv()
         for y, cs, cf in WALL_SENSORS:
@@ -404,11 +405,11 @@ def analyse(rs, figdir):
             tr, pr, _ = dc[y]
             es, ef = (rms_against(*signal(r, c), tr, pr) for c in (cs, cf))
             eu = ef if use[y] == "wall_force" else es
-            wall[r.meta["n"], y] = (es, ef, eu)
+            bs, bf = (bias_against(*signal(r, c), tr, pr) for c in (cs, cf))
+            wall[r.meta["n"], y] = (es, ef, eu, bs, bf)
             wall_rows.append([fmt(r.meta["n"]), f"{y} mm", fmt(es, 3), fmt(ef, 3),
                               "wall force" if use[y] == "wall_force" else "Shepard", fmt(eu, 3),
-                              " / ".join(f"{bias_against(*signal(r, c), tr, pr):+.3f}"
-                                         for c in (cs, cf)),
+                              f"{bs:+.3f} / {bf:+.3f}",
                               f"{max(signal(r, cs if use[y] == 'shepard' else cf)[1]):.2f} / "
                               f"{max(pr):.2f}"])
     var_rows = variant_rows([r for r in rs if r.meta["n"] == ns[0]], "n",
@@ -548,6 +549,21 @@ def analyse(rs, figdir):
             "also reaches the floor from the 30 mm sensor, and the 8.4 mm faces are shorter than "
             "a particle spacing (30 and 15 mm), so the wall force there is the load on one or "
             "two wall particles."]
+        wn_ = WALL_N if any(k[0] == WALL_N for k in wall) else max(k[0] for k in wall)
+        for y in corner:
+            if (wn_, y) in wall:
+                es, ef, _, bs, bf = wall[wn_, y]
+                wall_note.append(
+                    f"At y = {y} mm and H/dx = {wn_} the wall force reads an RMS difference of "
+                    f"{ef:.3f} rho g H from De Courcy et al., the Shepard rule {es:.3f}: "
+                    + ("the reading the argument picks is the further of the two here. It stays "
+                       "the one used: picking the closer would fit the comparison. "
+                       if ef > es else "the reading the argument picks is also the closer. ")
+                    + (f"After the impact both read below the reference (mean difference over "
+                       f"3 <= t* <= 6: {bs:+.3f} and {bf:+.3f} rho g H), so the shortfall at the "
+                       "corner is not one sensor's." if bs < 0 and bf < 0 else
+                       f"Mean difference over 3 <= t* <= 6: {bs:+.3f} (Shepard) and {bf:+.3f} "
+                       "(wall force) rho g H."))
     retire_note = [
         "The targets on P1 were the impact peak's time (within 5 %) and value (within 20 %). "
         "They are retired: the peak lies on a plateau, and the note below on how well the peak "

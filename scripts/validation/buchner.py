@@ -482,13 +482,13 @@ def analyse(rs, figdir):
                                 met=abs(d) < TARGET_RISE,
                                 note="" if abs(d) < TARGET_RISE else
                                 f"missed by {abs(d) - TARGET_RISE:.3f} t*"))
-            targets.append(target_below(f"P1 ({label}) mean over {EARLY[0]:g} <= t* <= "
+            targets.append(target_below(f"P1 ({label}) time average over {EARLY[0]:g} <= t* <= "
                                         f"{EARLY[1]:g}, H/dx = {n} ({em:.3f} against "
                                         f"{early_exp:.3f})", abs(em - early_exp) / early_exp,
                                         TARGET_EARLY, "within 20 % of the experiment",
                                         absolute=False))
             checks += [check(f"P1 ({label}) half-peak time [t*]", abs(d), TARGET_RISE),
-                       check(f"P1 ({label}) early mean", abs(em - early_exp) / early_exp,
+                       check(f"P1 ({label}) early time average", abs(em - early_exp) / early_exp,
                              TARGET_EARLY)]
         for y, _, _ in WALL_SENSORS:
             if (wn, y) not in wall:

@@ -566,9 +566,12 @@ def analyse(rs, figdir):
                        "(wall force) rho g H."))
     retire_note = [
         "The targets on P1 were the impact peak's time (within 5 %) and value (within 20 %). "
-        "They are retired: the peak lies on a plateau, and the note below on how well the peak "
-        "time is defined shows that the largest reading away from the peak is within a few "
-        "per cent of it, so round-off (another build) moves the peak time by up to 1 t*. The "
+        "They are retired: the peak lies on a plateau. The note below on how well the peak "
+        "time is defined gives, for each H/dx = 40 run, the largest reading more than "
+        f"{AWAY:g} t* from the peak; in some runs it comes within a few per cent of the peak, up "
+        "to 1 t* away, so a small change of the flow (round-off from another build has done "
+        "it) moves the peak time by that much, and the peak's value is the top of a noisy "
+        "plateau rather than a feature of the impact. The "
         "table 'Impact peak at P1' keeps the measure. The targets now score P1 as the "
         "literature does: the experiment's sensor is 90 mm across, centred at 160 mm, and the "
         "codes that match it read at 0.2 H (a point or small face at y = 0.12 m; Adami et al. "

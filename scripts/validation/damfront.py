@@ -239,11 +239,17 @@ def analyse(rs, figdir):
         "comparable amount. With this section's measure (mean |Z_b - Z_a| / Z_a at a's points with 0 < T <= 3, b "
         f"linearly interpolated, Z = 1 at T = 0), Martin & Moyce read at Koshizuka & Oka's "
         f"{n1} points differ from them by {pct(d_ko_mm)}, and Koshizuka & Oka read at Martin & "
-        f"Moyce's {n2} points by {pct(d_mm_ko)}. A raw target tighter than the experiments' "
-        "own spread measures the gate, not the solver. The target is now the gate-corrected "
+        f"Moyce's {n2} points by {pct(d_mm_ko)}. A raw target of a few per cent, about the "
+        "experiments' own spread, cannot tell the solver's error from the gate's delay. The "
+        "target is now the gate-corrected "
         f"error, below {pct(TARGET_GATE)} against each experiment at a/dx = 50; the raw errors "
         f"stay in the tables (at a/dx = {tr.meta['adx']:g}: {pct(raw[0])} against Martin & "
-        f"Moyce, {pct(raw[1])} against Koshizuka & Oka).")
+        f"Moyce, {pct(raw[1])} against Koshizuka & Oka). The gate-corrected error by resolution: "
+        + "; ".join(f"a/dx = {n:g}: {pct(errs[n][2])} (M&M), {pct(errs[n][3])} (K&O)"
+                    for n in sorted(errs))
+        + ". Like the raw error it does not fall with resolution: the front converges to the "
+        "inviscid model's, which runs faster than the experiments (front-speed note), and the "
+        "correction takes off a fixed delay, not a faster front.")
     setup = (f"Column a x 2a, a = 1 m, against the left wall of a tank 4a long (walls left, right, "
              f"bottom; free slip), water rho0 = 1000 kg/m3, c0 = 62.6 m/s = 10 sqrt(2 g 2a), "
              f"Wendland C2, h = 1.3 dx, default stabilised mode with particle shifting A = 1. Front: the largest x of a fluid "

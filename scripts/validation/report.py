@@ -135,6 +135,56 @@ def _variant_comparison(sections, cases):
     return L + [" ".join(text), ""] if text else L
 
 
+PUSH_OUT_TARGET = 1e-4  # wall push-out corrections per fluid particle-step (issue 18)
+ENERGY_TARGET = 0.01    # |energy residual| over the initial energy
+
+
+def push_out_and_energy(summaries):
+    """The section that reports, for every run of the report, how often the wall push-out held a
+    wall (corrections per fluid particle-step, against PUSH_OUT_TARGET) and how well the energy
+    budget closed (the residual over the initial energy, and the midpoint rule's measured share).
+    `summaries` maps 'case/run' to that run's summary.json."""
+    L = ["## Wall push-out and energy budget over the runs", "",
+         "From each run's summary.json: the wall push-out's corrections per fluid particle-step "
+         f"(the safety net should almost never fire: target at most {PUSH_OUT_TARGET:g}), and the "
+         "energy budget's residual E(t) - E(0) - sum of the work of the non-conservative terms, "
+         "over the initial total energy, with the share of it that is the midpoint rule's measured "
+         f"time-integration error (docs/formulation.md, 'Energy budget'; target |residual| at "
+         f"most {ENERGY_TARGET:.0%} of the initial energy). A run made before the budget existed "
+         "has '-' there.", "",
+         "| run | fluid particles | steps | push-out per fluid particle-step | at most "
+         f"{PUSH_OUT_TARGET:g} | energy residual / initial energy | time-integration share |",
+         "|---|---|---|---|---|---|---|"]
+    over = []
+    for run, s in sorted(summaries.items()):
+        n = s["fluid_particles"] * s["steps"]
+        rate = s["wall_corrections"] / n if n else 0.0
+        ok = rate <= PUSH_OUT_TARGET
+        if not ok:
+            over.append(run)
+        e0 = s.get("energy_start") or 0.0
+        res = s.get("energy_residual")
+        tie = s.get("energy_time_integration")
+        rel = f"{res / e0:+.2e}" if res is not None and e0 else "-"
+        share = f"{tie / res:.3f}" if res and tie is not None else "-"
+        L.append(f"| {run} | {s['fluid_particles']} | {s['steps']} | {rate:.2e} | "
+                 f"{'yes' if ok else 'no'} | {rel} | {share} |")
+    L += ["", f"{len(over)} of {len(summaries)} runs exceed the push-out target"
+          + (": the pressure does not hold the walls on its own in those flows (docs/formulation.md, "
+             "Sec. 6)." if over else "."), ""]
+    return L
+
+
+def _summaries(cases):
+    """summary.json of every run of the given cases in the output directory, by 'case/run'."""
+    out = {}
+    for c in cases:
+        for q in glob.glob(os.path.join(OPT.out, c, "*", "*_summary.json")):
+            with open(q) as f:
+                out[f"{c}/{os.path.basename(os.path.dirname(q))}"] = json.load(f)
+    return out
+
+
 def _met(t):
     """The 'met' cell of a target: yes, or no with the target's note."""
     return "yes" if t["met"] else "no" + (": " + t["note"] if t["note"] else "")
@@ -243,6 +293,7 @@ def write(path, figdir, cases):
     L.append("")
     sections = {c: _section(c, results.get(c), old_sections, rel_fig) for c in cases}
     L += _variant_comparison(sections, cases)
+    L += push_out_and_energy(_summaries([c for c in cases if c in results]))
     for c in cases:
         L += sections[c]
     with open(path, "w") as f:

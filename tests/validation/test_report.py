@@ -60,5 +60,21 @@ class VariantComparison(unittest.TestCase):
         self.assertFalse([ln for ln in lines if ln.startswith("| Elliptical")])
 
 
+class PushOutAndEnergy(unittest.TestCase):
+    def test_rates_targets_and_the_residual(self):
+        base = dict(fluid_particles=100, steps=1000, energy_start=50.0)
+        lines = report.push_out_and_energy({
+            # 5 corrections in 1e5 fluid particle-steps: 5e-5, under the target
+            "a/n1": dict(base, wall_corrections=5, energy_residual=0.25,
+                         energy_time_integration=0.2),
+            # 20 in 1e5: 2e-4, over it; made before the budget: no residual
+            "b/n2": dict(base, wall_corrections=20),
+        })
+        rows = [ln for ln in lines if ln.startswith("| a/") or ln.startswith("| b/")]
+        self.assertEqual(rows[0], "| a/n1 | 100 | 1000 | 5.00e-05 | yes | +5.00e-03 | 0.800 |")
+        self.assertEqual(rows[1], "| b/n2 | 100 | 1000 | 2.00e-04 | no | - | - |")
+        self.assertIn("1 of 2 runs exceed the push-out target", "\n".join(lines))
+
+
 if __name__ == "__main__":
     unittest.main()

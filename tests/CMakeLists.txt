@@ -41,6 +41,14 @@ if(EXISTS /usr/bin/python3 AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/validation/CMa
   add_subdirectory(validation)
 endif()
 
+# No tracked file names a machine's absolute path (the reference data is found by option).
+if(EXISTS /usr/bin/python3 AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME no_machine_paths
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_machine_paths.py
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(no_machine_paths PROPERTIES LABELS "case")
+endif()
+
 # The installed package works for a consumer: install into the build tree, then configure and
 # build tests/consumer against it with find_package(mlsph).
 add_test(NAME install_consumer

@@ -20,9 +20,10 @@ import time
 import numpy as np
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-DATA = os.path.normpath(os.path.join(ROOT, "..", "shared", "data"))
-if not os.path.isdir(DATA):
-    DATA = "/work/shared/data"
+# The reference-data folder: scripts/validate --data DIR, else $MLSPH_REFERENCE_DATA, else
+# ../shared/data beside the repository (where CI and the developers have it).
+DATA = os.environ.get("MLSPH_REFERENCE_DATA") or os.path.normpath(
+    os.path.join(ROOT, "..", "shared", "data"))
 
 
 class Options:
@@ -189,13 +190,18 @@ def observed_order(e_coarse, e_fine, ratio=2.0):
 
 
 def read_reference(name):
-    """A CSV of /work/shared/data (lines starting with # skipped) as a dict of arrays."""
+    """A CSV of the reference-data folder DATA (lines starting with # skipped) as a dict of
+    arrays; a missing file stops the script with a message naming it and the option."""
     path = os.path.join(DATA, name)
+    if not os.path.isfile(path):
+        sys.exit(f"scripts/validate: the reference data {path} is missing: point --data DIR (or "
+                 f"MLSPH_REFERENCE_DATA) at the folder holding {name}")
     with open(path) as f:
         lines = [ln for ln in f if not ln.startswith("#") and ln.strip()]
     head = lines[0].strip().split(",")
     body = np.array([[float(v) for v in ln.strip().split(",")] for ln in lines[1:]])
-    return {h: body[:, i] for i, h in enumerate(head)}, path
+    # the path as the report shows it: relative to the repository, no machine's absolute path
+    return {h: body[:, i] for i, h in enumerate(head)}, os.path.relpath(path, ROOT)
 
 
 def variants():

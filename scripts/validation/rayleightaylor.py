@@ -181,7 +181,7 @@ def analyse(rs, figdir):
                              rows=var_rows)],
                 targets=targets, checks=checks,
                 notes=["No published bubble or spike positions were at hand "
-                       "(/work/shared/data/analytic-benchmarks.md), so the comparison is the "
+                       "(analytic-benchmarks.md of the reference data), so the comparison is the "
                        "self-convergence of the three resolutions only."]
                 + [f"The density is re-initialised from the particles' kernel number density every "
                    f"{reinit_interval()} steps (Hu & Adams 2006; docs/formulation.md, Sec. 7): "

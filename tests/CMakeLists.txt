@@ -49,6 +49,15 @@ if(EXISTS /usr/bin/python3 AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
   set_tests_properties(no_machine_paths PROPERTIES LABELS "case")
 endif()
 
+# The docs are a reference, not a diary: no tracked docs/*.md or README.md names a work session
+# (a section gives the measurement, the command and the commit or date).
+if(EXISTS /usr/bin/python3 AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME docs_reference
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_docs_reference.py
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs_reference PROPERTIES LABELS "case")
+endif()
+
 # The installed package works for a consumer: install into the build tree, then configure and
 # build tests/consumer against it with find_package(mlsph).
 add_test(NAME install_consumer

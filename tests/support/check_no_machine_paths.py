@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Fails (exit 1) if a tracked file of the repository names a machine's absolute path: a
-developer's work tree or home (/work/..., /home/..., /root/..., /Users/...). Scripts and docs
+developer's work tree or home directory, spelled out from the file system's root. Scripts and docs
 find the reference data by option (--data, MLSPH_REFERENCE_DATA, default ../shared/data).
 
     check_no_machine_paths.py REPO

@@ -64,6 +64,22 @@ if(PVPYTHON)
     set_tests_properties(case_${dir}_paraview PROPERTIES LABELS "case;io;nosan"
       FIXTURES_REQUIRED ${base}_output TIMEOUT ${MLSPH_TIMEOUT_300})
   endforeach()
+  # scripts/paraview-headline renders the coarse headline output at t = 1.5 s from both formats:
+  # the PNGs exist, have the asked size and are not blank; bad input exits 2.
+  find_program(XVFB_RUN xvfb-run)
+  set(png_reader 1)
+  if(EXISTS /usr/bin/python3)
+    execute_process(COMMAND /usr/bin/python3 -c "import matplotlib.image, numpy"
+      RESULT_VARIABLE png_reader OUTPUT_QUIET ERROR_QUIET)
+  endif()
+  if(png_reader EQUAL 0 AND (XVFB_RUN OR DEFINED ENV{DISPLAY}))
+    add_test(NAME case_dambreak2fluid_coarse_paraview_headline
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_paraview_headline.py
+        ${PROJECT_SOURCE_DIR}/scripts/paraview-headline ${CMAKE_CURRENT_BINARY_DIR}/dambreak2fluid_coarse
+        ${CMAKE_CURRENT_BINARY_DIR}/paraview_headline --time 1.5 --size 600x450)
+    set_tests_properties(case_dambreak2fluid_coarse_paraview_headline PROPERTIES
+      LABELS "case;io;nosan" FIXTURES_REQUIRED dambreak2fluid_output TIMEOUT ${MLSPH_TIMEOUT_300})
+  endif()
 endif()
 
 # Checkpoints, restarts and stopping (docs/restart.md): a restarted run gives the same bits as an

@@ -4,7 +4,7 @@ through scripts/paraview-headline, which starts an X server (xvfb-run) when ther
     scripts/paraview-headline OUTDIR [--name NAME] [--format xdmf|pvd] --times T [T ...]
                               [--out DIR] [--size WxH] [--pressure-range LO HI]
 
-For every time T: OUTDIR-less files DIR/paraview_tT_fluid.png (fluid A blue, B orange) and
+For every time T: DIR/paraview_tT_fluid.png (fluid A blue, B orange) and
 DIR/paraview_tT_pressure.png (pressure, with its colour legend), both with the walls grey, the
 particles as Point Gaussian splats of radius dx/2 (dx from the first frame's mass / density), a
 fixed camera on the 4 m x 8 m tank, a white background and the frame's time. The frame shown is
@@ -224,7 +224,9 @@ def main():
             pv.Render(view)
             pv.SaveScreenshot(png, view, ImageResolution=[a.width, a.height],
                               TransparentBackground=0)
-            print(f"{png}: t = {frame:.4f} s ({fmt})")
+            extra = (f", pressure {a.pressure_range[0]:g} .. {a.pressure_range[1]:g} Pa"
+                     if field == "pressure" else "")
+            print(f"{png}: t = {frame:.4f} s ({fmt}){extra}")
 
 if __name__ == "__main__":
     main()

@@ -6,43 +6,37 @@
 
 For each requested time the nearest frame is drawn (fluid particles coloured by the field, wall
 particles grey). --grid puts all requested times into one figure PREFIX_grid.png.
-Runs under Debian's /usr/bin/python3 (numpy, matplotlib, h5py).
+Runs under Debian's /usr/bin/python3 (numpy, matplotlib, h5py); reads the run with mlsph.load
+(python/mlsph, imported from the repository).
 """
 import argparse
 import os
-import re
 import sys
-import xml.etree.ElementTree as ET
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import mlsph  # noqa: E402
+
 
 def frames(outdir, base):
-    """(time, path) of every frame listed in the run's XDMF collection."""
-    xdmf = os.path.join(outdir, base + ".xdmf")
-    if not os.path.exists(xdmf):
-        sys.exit(f"plot_frames: {xdmf} not found (was hdf5 among [output] formats?)")
-    found = []
-    for grid in ET.parse(xdmf).getroot().iter("Grid"):
-        t = grid.find("Time")
-        item = grid.find(".//Geometry/DataItem")
-        if t is None or item is None:
-            continue
-        path = item.text.strip().split(":")[0]
-        found.append((float(t.get("Value")), os.path.join(outdir, path)))
-    return sorted(found)
+    """The run's HDF5 frames (mlsph.Frame: time, points, fields), in time order."""
+    try:
+        fr = mlsph.load(outdir, name=base).frames
+    except FileNotFoundError as e:
+        sys.exit(f"plot_frames: {e}")
+    if not fr:
+        sys.exit(f"plot_frames: no HDF5 frames of {base} in {outdir} (was hdf5 among [output] formats?)")
+    return fr
 
 
-def load(path):
-    with h5py.File(path, "r") as f:
-        d = {k: f["fields"][k][()] for k in f["fields"]}
-        d["points"] = f["points"][()]
-        d["time"] = float(f.attrs["time"])
+def load(frame):
+    d = frame.read()
+    d["time"] = frame.time
     return d
 
 
@@ -80,15 +74,14 @@ def main():
     ap.add_argument("--marker", type=float, default=2.0)
     a = ap.parse_args()
     fr = frames(a.outdir, a.basename)
-    if not fr:
-        sys.exit("plot_frames: no frames")
-    times = a.times if a.times else [t for t, _ in fr]
+    ft = [f.time for f in fr]
+    times = a.times if a.times else ft
     chosen = []
     for t in times:
-        k = int(np.argmin([abs(ft - t) for ft, _ in fr]))
+        k = int(np.argmin([abs(x - t) for x in ft]))
         chosen.append(fr[k])
     prefix = a.out or os.path.join(a.outdir, a.basename + "_" + a.field)
-    data = [load(p) for _, p in chosen]
+    data = [load(f) for f in chosen]
     if a.grid:
         n = len(data)
         cols = min(n, 3)

@@ -3,9 +3,12 @@
 and the free-surface heights of line probes.
 
     scripts/plot_timeseries.py OUT/NAME_globals.csv --out FIGURE.png
+
+The series is read with mlsph.load (python/mlsph, imported from the repository).
 """
 import argparse
-import csv
+import os
+import sys
 
 import matplotlib
 
@@ -13,14 +16,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import mlsph  # noqa: E402
+
+SUFFIX = "_globals.csv"
+
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("csv")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    rows = list(csv.DictReader(open(a.csv)))
-    cols = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    directory, file = os.path.split(a.csv)
+    if not file.endswith(SUFFIX):
+        sys.exit(f"plot_timeseries: {a.csv}: not a run's time series NAME{SUFFIX}")
+    try:
+        cols = mlsph.load(directory or ".", name=file[:-len(SUFFIX)]).series
+    except FileNotFoundError as e:
+        sys.exit(f"plot_timeseries: {e}")
     t = cols["time"]
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
     for k in cols:

@@ -6,7 +6,6 @@ A run is one mlsph-run of a case file with --set overrides, in its own directory
 validation output. A finished run (summary with exit code 0, or 3 = stopped itself) with the
 same command is reused unless --force is given, so a subset or a report can be redone cheaply.
 """
-import csv
 import glob
 import hashlib
 import json
@@ -83,8 +82,7 @@ class Run:
                         os.path.join(self.dir, "command.json")):
                     return False
             same = old == key
-            with open(self.summary_path()) as f:
-                return same and json.load(f)["exit_code"] in (0, 3)
+            return same and self.summary()["exit_code"] in (0, 3)
         except (OSError, ValueError, KeyError):
             return False
 
@@ -139,40 +137,31 @@ class Run:
                 steps = float(w[w.index("steps") + 1])
         return n * steps
 
+    def output(self):
+        """The run's output, read afresh: an mlsph.Run (python/mlsph, docs/output.md)."""
+        if os.path.join(ROOT, "python") not in sys.path:
+            sys.path.insert(0, os.path.join(ROOT, "python"))
+        import mlsph  # here, not at the top: numpy and h5py only when output is read
+        return mlsph.load(self.dir, name=self.name)
+
     def summary(self):
-        with open(self.summary_path()) as f:
-            return json.load(f)
+        return self.output().summary
 
     def csv(self):
         """The run's time series as a dict of numpy arrays, one per column."""
-        path = os.path.join(self.dir, self.name + "_globals.csv")
-        with open(path) as f:
-            rows = list(csv.reader(f))
-        head, body = rows[0], np.array(rows[1:], dtype=float)
-        return {h: body[:, i] for i, h in enumerate(head)}
+        return self.output().series
 
     def frames(self):
         """(time, path) of every HDF5 frame, in time order."""
-        import h5py
-        out = []
-        for p in sorted(glob.glob(os.path.join(self.dir, self.name + "_*.h5"))):
-            with h5py.File(p, "r") as f:
-                out.append((float(f.attrs["time"]), p))
-        return sorted(out)
+        return sorted((f.time, f.path) for f in self.output().frames)
 
     def frame_at(self, t):
         """The HDF5 frame nearest to time t, as (time, dict of arrays: points, fields...)."""
-        import h5py
-        fr = self.frames()
+        fr = sorted(self.output().frames, key=lambda f: (f.time, f.path))
         if not fr:
             raise RuntimeError(f"{self.dir}: no HDF5 frames")
-        tf, p = min(fr, key=lambda x: abs(x[0] - t))
-        d = {}
-        with h5py.File(p, "r") as f:
-            d["points"] = f["points"][:]
-            for k in f["fields"]:
-                d[k] = f["fields"][k][:]
-        return tf, d
+        f = min(fr, key=lambda x: abs(x.time - t))
+        return f.time, f.read()
 
     def ok(self):
         s = self.summary()

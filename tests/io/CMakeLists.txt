@@ -26,3 +26,14 @@ if(PVPYTHON)
 else()
   message(STATUS "pvpython not found: the ParaView output check is not registered")
 endif()
+
+# The Python reader python/mlsph (docs/output.md), installed with pip into the build tree, on a
+# tiny run of its own: frames, series, summary and case text against h5py / the files directly.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME io_python_reader
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python_reader.py
+      --binary $<TARGET_FILE:mlsph-run> --case ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml
+      --package ${PROJECT_SOURCE_DIR}/python --work ${CMAKE_CURRENT_BINARY_DIR}/python-reader)
+  set_tests_properties(io_python_reader PROPERTIES LABELS "io;case" SKIP_RETURN_CODE 77
+    TIMEOUT ${MLSPH_TIMEOUT_300})
+endif()

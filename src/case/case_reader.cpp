@@ -4,6 +4,7 @@
 #include "mlsph/case/case_reader.hpp"
 
 #include "case/expression.hpp"
+#include "mlsph/io/names.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -444,6 +445,32 @@ bool read_string(Ctx& c, const toml::table& t, const std::string& path, std::str
     return true;
 }
 
+// A name that becomes part of file and column names (case.name, fluid and probe names): required,
+// and by the one rule the writers check too (mlsph/io/names.hpp).
+bool read_name(Ctx& c, const toml::table& t, const std::string& path, std::string_view key,
+               std::string& out) {
+    std::string v;
+    if (!read_string(c, t, path, key, v, true, true))
+        return false;
+    if (!valid_name(v)) {
+        const auto bad = std::find_if_not(v.begin(), v.end(), [](char ch) {
+            return valid_name(std::string_view(&ch, 1));
+        });
+        const auto u = static_cast<unsigned char>(*bad);
+        const std::string what = u >= 0x80   ? std::string("a non-ASCII character")
+                                 : u == ' '  ? std::string("a space")
+                                 : u < 0x20 || u == 0x7f
+                                     ? fmt::format("the control character U+{:04X}", unsigned{u})
+                                     : fmt::format("'{}'", *bad);
+        c.error(*t.get(key), join_path(path, key),
+                fmt::format("{} is not allowed: {}", what, name_rule));
+        out = std::move(v); // kept, so that later checks (duplicates) still see it
+        return false;
+    }
+    out = std::move(v);
+    return true;
+}
+
 bool read_bool(Ctx& c, const toml::table& t, const std::string& path, std::string_view key,
                bool& out) {
     const toml::node* n = t.get(key);
@@ -879,7 +906,7 @@ void read_case_table(Ctx& c, const toml::table& root, CaseSpec& s) {
     if (!t)
         return;
     check_keys(c, *t, "case", {"name", "description", "dimension"});
-    read_string(c, *t, "case", "name", s.name, true, true);
+    read_name(c, *t, "case", "name", s.name);
     read_string(c, *t, "case", "description", s.description);
     if (read_int(c, *t, "case", "dimension", s.dimension, 2, 3, "2 or 3", true))
         c.dim = s.dimension;
@@ -945,7 +972,7 @@ void read_fluids(Ctx& c, const toml::table& root, CaseSpec& s) {
                     "background_pressure", "initial_velocity", "hydrostatic", "region"});
         FluidSpec f;
         f.where = c.ref(t, p);
-        if (read_string(c, t, p, "name", f.name, true, true)) {
+        if (read_name(c, t, p, "name", f.name)) {
             const toml::node& n = *t.get("name");
             const auto [it, fresh] = names.emplace(f.name, std::pair{i, Ctx::line_of(n)});
             if (!fresh)
@@ -1207,7 +1234,7 @@ void read_probes(Ctx& c, const toml::table& root, CaseSpec& s) {
     check_keys(c, *t, "probe", {"point", "line", "segment"});
     std::map<std::string, std::string> names; // probe name -> key of its first use
     auto check_name = [&](const toml::table& pt, const std::string& p, std::string& name) {
-        if (!read_string(c, pt, p, "name", name, true, true))
+        if (!read_name(c, pt, p, "name", name))
             return;
         const auto [it, fresh] = names.emplace(name, p);
         if (!fresh)

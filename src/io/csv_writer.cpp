@@ -2,6 +2,7 @@
 #include "mlsph/io/csv_writer.hpp"
 
 #include "io/io_detail.hpp"
+#include "mlsph/io/names.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -32,8 +33,9 @@ CsvTimeSeries::CsvTimeSeries(fs::path path, std::vector<std::string> columns, Mo
     if (columns_.empty())
         throw std::invalid_argument("CsvTimeSeries: no columns for '" + path_.string() + "'");
     for (const auto& c : columns_)
-        if (c.empty() || c.find_first_of(",\"\r\n") != std::string::npos)
-            throw std::invalid_argument("CsvTimeSeries: invalid column name '" + c + "'");
+        if (!valid_name(c))
+            throw std::invalid_argument("CsvTimeSeries: invalid column name '" + c +
+                                        "' (use letters, digits, '_', '-', '.')");
     const fs::path dir = path_.parent_path();
     if (!dir.empty()) {
         std::error_code ec;

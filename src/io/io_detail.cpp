@@ -1,8 +1,9 @@
 // Atomic file writing and number formatting shared by the output writers.
 #include "io/io_detail.hpp"
 
+#include "mlsph/io/names.hpp"
+
 #include <atomic>
-#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -118,11 +119,7 @@ std::string frame_stem(const std::string& basename, std::size_t index) {
 }
 
 void check_basename(const std::string& basename, const char* who) {
-    bool ok = !basename.empty();
-    for (char c : basename)
-        ok =
-            ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
-    if (!ok)
+    if (!valid_name(basename))
         throw std::invalid_argument(std::string(who) + ": invalid basename '" + basename +
                                     "' (use letters, digits, '_', '-', '.')");
 }

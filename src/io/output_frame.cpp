@@ -1,7 +1,8 @@
 // OutputFrame: field registration and the finiteness check run before every write.
 #include "mlsph/io/output_frame.hpp"
 
-#include <cctype>
+#include "mlsph/io/names.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -9,18 +10,15 @@ namespace mlsph {
 
 namespace {
 
-bool valid_name(const std::string& name) {
-    bool ok = !name.empty();
-    for (char c : name)
-        ok =
-            ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
-    return ok && name != "points" && name != "connectivity";
+// The name rule of mlsph/io/names.hpp, less the names the VTK files use themselves.
+bool valid_field_name(const std::string& name) {
+    return valid_name(name) && name != "points" && name != "connectivity";
 }
 
 void check_new_field(const OutputFrame& fr, const std::string& name, std::size_t n) {
     if (name == "points" || name == "connectivity")
         throw std::invalid_argument("OutputFrame: field name '" + name + "' is reserved");
-    if (!valid_name(name))
+    if (!valid_field_name(name))
         throw std::invalid_argument("OutputFrame: invalid field name '" + name +
                                     "' (use letters, digits, '_', '-', '.')");
     if (fr.find(name) != nullptr)
@@ -92,7 +90,7 @@ void OutputFrame::check_finite() const {
                 throw_non_finite("points (position)", i, c, 3,
                                  points[i][static_cast<std::size_t>(c)], time);
     for (const auto& f : fields) {
-        if (!valid_name(f.name))
+        if (!valid_field_name(f.name))
             throw std::invalid_argument("OutputFrame: invalid or reserved field name '" + f.name +
                                         "'");
         if (f.components != 1 && f.components != 3)

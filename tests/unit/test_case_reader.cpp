@@ -412,9 +412,13 @@ TEST(CaseReaderRobustness, NonAsciiOutsideStringsIsASyntaxErrorNotUndefinedBehav
     const CaseSpec s =
         parse_case("\xEF\xBB\xBF# \xCF\x81 in kg/m\xC2\xB3\n" + base +
                        "[output]\ndirectory = '\xC2\xA7 \xEF\xAC\xA6'\n",
-                   "u.toml", {"case.description=caf\xC3\xA9 \xC2\xA7", "case.name=\"\xC2\xA7\""});
+                   "u.toml", {"case.description=caf\xC3\xA9 \xC2\xA7"});
     EXPECT_EQ(s.description, "caf\xC3\xA9 \xC2\xA7");
-    EXPECT_EQ(s.name, "\xC2\xA7");
+    // ...but not in a name, which becomes part of file and column names (mlsph/io/names.hpp).
+    const CaseError n = error_of([&] { parse_case(base, "u.toml", {"case.name=\"\xC2\xA7\""}); });
+    EXPECT_EQ(std::string(n.what()),
+              "--set case.name=\"\xC2\xA7\": a non-ASCII character is not allowed: a name is one "
+              "or more letters, digits, '_', '-' or '.' (it becomes part of file and column names)");
     EXPECT_EQ(s.output.directory, "\xC2\xA7 \xEF\xAC\xA6");
     const CaseSpec m =
         parse_case(base + "[output]\ndirectory = \"\"\"\\\n  a\xC2\xA7\\\"\"\"\"\"\n", "u.toml");

@@ -1,8 +1,9 @@
 // The output layer without an HDF5 reader: make_frame, the finiteness check, the VTK XML series
 // (.vtp decoded back and compared exactly, .pvd parsed), atomic replacement, resume, and the CSV
-// time series. HDF5 read-back is in tests/io/test_io_hdf5.cpp.
+// time series and the one name rule. HDF5 read-back is in tests/io/test_io_hdf5.cpp.
 #include "mlsph/io/csv_writer.hpp"
 #include "mlsph/io/hdf5_writer.hpp"
+#include "mlsph/io/names.hpp"
 #include "mlsph/io/output_frame.hpp"
 #include "mlsph/io/vtk_writer.hpp"
 #include "support/io_fixtures.hpp"
@@ -363,4 +364,17 @@ TEST(IoCsv, AppendModeKeepsRowsAndChecksHeader) {
     CsvTimeSeries fresh(path, {"t", "p"});
     EXPECT_EQ(slurp(path), "t,p\n");
     EXPECT_THROW(CsvTimeSeries(path, {"a,b"}), std::invalid_argument);
+}
+
+// One rule for every name that reaches a file or column name (the case reader checks the same).
+TEST(IoNames, OneRuleForFilesColumnsAndFields) {
+    for (const char* ok : {"A", "water", "tank-1.5_b", "..", "0"})
+        EXPECT_TRUE(valid_name(ok)) << ok;
+    for (const char* bad : {"", "tank \"A\"", "wa\"ter", "a,b", "a b", "a/b", "a\\b", "p\t", "\xC2\xA7",
+                            "a<b", "a&b"})
+        EXPECT_FALSE(valid_name(bad)) << bad;
+    const fs::path dir = fresh_dir("names");
+    EXPECT_THROW(CsvTimeSeries(dir / "c.csv", {"time", "p_gauge 1"}), std::invalid_argument);
+    EXPECT_THROW(VtkSeriesWriter(dir, "tank\"A\""), std::invalid_argument);
+    EXPECT_THROW(Hdf5SeriesWriter(dir, "a/b"), std::invalid_argument);
 }

@@ -148,4 +148,88 @@ std::string xml_escape(std::string_view s) {
     return r;
 }
 
+namespace {
+
+// Length of the valid UTF-8 sequence at s[i] (1 to 4), or 0 if none starts there.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+    const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
+    const unsigned char c = b(0);
+    std::size_t n = 0;
+    if (c < 0x80)
+        return 1;
+    if (c >= 0xc2 && c <= 0xdf)
+        n = 2;
+    else if (c >= 0xe0 && c <= 0xef)
+        n = 3;
+    else if (c >= 0xf0 && c <= 0xf4)
+        n = 4;
+    else
+        return 0;
+    if (i + n > s.size())
+        return 0;
+    for (std::size_t k = 1; k < n; ++k)
+        if ((b(k) & 0xc0) != 0x80)
+            return 0;
+    // No overlong forms, no surrogates, nothing above U+10FFFF.
+    if ((c == 0xe0 && b(1) < 0xa0) || (c == 0xed && b(1) > 0x9f) || (c == 0xf0 && b(1) < 0x90) ||
+        (c == 0xf4 && b(1) > 0x8f))
+        return 0;
+    return n;
+}
+
+} // namespace
+
+std::string json_string(std::string_view s) {
+    std::string r = "\"";
+    r.reserve(s.size() + 2);
+    for (std::size_t i = 0; i < s.size();) {
+        const char c = s[i];
+        const auto u = static_cast<unsigned char>(c);
+        if (u >= 0x80) {
+            const std::size_t n = utf8_length(s, i);
+            if (n == 0) {
+                r += "\\ufffd";
+                ++i;
+            } else {
+                r.append(s.substr(i, n));
+                i += n;
+            }
+            continue;
+        }
+        ++i;
+        switch (c) {
+        case '"':
+            r += "\\\"";
+            break;
+        case '\\':
+            r += "\\\\";
+            break;
+        case '\n':
+            r += "\\n";
+            break;
+        case '\t':
+            r += "\\t";
+            break;
+        case '\r':
+            r += "\\r";
+            break;
+        case '\b':
+            r += "\\b";
+            break;
+        case '\f':
+            r += "\\f";
+            break;
+        default:
+            if (u < 0x20 || u == 0x7f) {
+                char buf[16];
+                std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(u));
+                r += buf;
+            } else {
+                r += c;
+            }
+        }
+    }
+    return r + '"';
+}
+
 } // namespace mlsph::io_detail

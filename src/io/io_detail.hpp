@@ -35,4 +35,9 @@ void check_basename(const std::string& basename, const char* who);
 /// Escapes &, <, >, " for an XML attribute value.
 std::string xml_escape(std::string_view s);
 
+/// s as a JSON string literal, quotes included: '"' and '\\' escaped, control characters as
+/// \n, \t, \r, \b, \f or \u00XX, and each byte that is not part of valid UTF-8 as \ufffd (so that
+/// any byte string, a path for instance, gives valid JSON).
+std::string json_string(std::string_view s);
+
 } // namespace mlsph::io_detail

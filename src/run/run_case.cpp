@@ -919,36 +919,30 @@ private:
         const auto dir = s.output_directory;
         const auto final_path = dir / (spec_.name + "_summary.json");
         const auto tmp = dir / ("." + spec_.name + "_summary.json.tmp");
+        // Every string through io_detail::json_string (quotes, backslashes and control characters
+        // escaped); numbers as {:.17g} (they read back to the same double), non-finite as null.
+        using io_detail::json_string;
+        auto number = [](double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; };
         std::string j = "{\n";
         auto num = [&](const char* k, double v, bool last = false) {
-            j +=
-                fmt::format("  \"{}\": {}{}\n", k,
-                            std::isfinite(v) ? fmt::format("{:.17g}", v) : "null", last ? "" : ",");
+            j += fmt::format("  \"{}\": {}{}\n", k, number(v), last ? "" : ",");
         };
         auto arr = [&](const char* k, const std::vector<double>& v) {
             std::string a;
             for (std::size_t i = 0; i < v.size(); ++i)
-                a += fmt::format("{}{:.17g}", i ? ", " : "", v[i]);
+                a += fmt::format("{}{}", i ? ", " : "", number(v[i]));
             j += fmt::format("  \"{}\": [{}],\n", k, a);
         };
-        j += fmt::format("  \"case\": \"{}\",\n", spec_.name);
+        j += fmt::format("  \"case\": {},\n", json_string(spec_.name));
         j += fmt::format("  \"dimension\": {},\n", Dim);
         std::string names;
         for (std::size_t f = 0; f < spec_.fluids.size(); ++f)
-            names += fmt::format("{}\"{}\"", f ? ", " : "", spec_.fluids[f].name);
+            names += fmt::format("{}{}", f ? ", " : "", json_string(spec_.fluids[f].name));
         j += fmt::format("  \"fluids\": [{}],\n", names);
-        auto esc = [](const std::string& v) {
-            std::string r;
-            for (char c : v)
-                r += (c == '"' || c == '\\') ? std::string("\\") + c
-                     : c == '\n'             ? std::string("\\n")
-                                             : std::string(1, c);
-            return r;
-        };
-        j += fmt::format("  \"error\": \"{}\",\n", esc(s.error));
-        j += fmt::format("  \"checkpoint\": \"{}\",\n", esc(s.checkpoint.string()));
-        j += fmt::format("  \"last_good_checkpoint\": \"{}\",\n",
-                         esc(s.last_good_checkpoint.string()));
+        j += fmt::format("  \"error\": {},\n", json_string(s.error));
+        j += fmt::format("  \"checkpoint\": {},\n", json_string(s.checkpoint.string()));
+        j += fmt::format("  \"last_good_checkpoint\": {},\n",
+                         json_string(s.last_good_checkpoint.string()));
         j += fmt::format("  \"last_good_frame\": {},\n", s.last_good_frame ? "true" : "false");
         num("last_good_time", s.last_good_time);
         num("last_good_step", static_cast<double>(s.last_good_step));
@@ -970,8 +964,8 @@ private:
         {
             std::string w;
             for (std::size_t k = 0; k < s.energy_work.size(); ++k)
-                w += fmt::format("{}\"{}\": {:.17g}", k ? ", " : "", s.energy_work[k].first,
-                                 s.energy_work[k].second);
+                w += fmt::format("{}{}: {}", k ? ", " : "", json_string(s.energy_work[k].first),
+                                 number(s.energy_work[k].second));
             j += fmt::format("  \"energy_work\": {{{}}},\n", w);
         }
         num("energy_time_integration", s.energy_time_integration);
@@ -993,7 +987,7 @@ private:
             double total = 0.0;
             j += "  \"memory_bytes\": {";
             for (std::size_t k = 0; k < s.memory.size(); ++k) {
-                j += fmt::format("{}\"{}\": {:.0f}", k ? ", " : "", s.memory[k].first,
+                j += fmt::format("{}{}: {:.0f}", k ? ", " : "", json_string(s.memory[k].first),
                                  s.memory[k].second);
                 total += s.memory[k].second;
             }

@@ -27,6 +27,14 @@ foreach(c ${shipped_cases})
     PASS_REGULAR_EXPRESSION "estimated steps")
 endforeach()
 
+# summary.json is valid JSON with a quote, a backslash and a tab in the output directory's name.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME cli_summary_json_escaping
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_summary_json.py --run ${RUN}
+      --case ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --out ${CMAKE_CURRENT_BINARY_DIR}/summary_json)
+  set_tests_properties(cli_summary_json_escaping PROPERTIES LABELS "cli" TIMEOUT ${MLSPH_TIMEOUT_120})
+endif()
+
 # The headline case at a coarse resolution, to its end time, and the small 3D dam break; their
 # output is then opened with real readers.
 find_package(Python3 COMPONENTS Interpreter)

@@ -1,6 +1,8 @@
 // The output layer without an HDF5 reader: make_frame, the finiteness check, the VTK XML series
 // (.vtp decoded back and compared exactly, .pvd parsed), atomic replacement, resume, and the CSV
-// time series and the one name rule. HDF5 read-back is in tests/io/test_io_hdf5.cpp.
+// time series, the one name rule and the JSON strings of the summary. HDF5 read-back is in
+// tests/io/test_io_hdf5.cpp.
+#include "io/io_detail.hpp"
 #include "mlsph/io/csv_writer.hpp"
 #include "mlsph/io/hdf5_writer.hpp"
 #include "mlsph/io/names.hpp"
@@ -377,4 +379,21 @@ TEST(IoNames, OneRuleForFilesColumnsAndFields) {
     EXPECT_THROW(CsvTimeSeries(dir / "c.csv", {"time", "p_gauge 1"}), std::invalid_argument);
     EXPECT_THROW(VtkSeriesWriter(dir, "tank\"A\""), std::invalid_argument);
     EXPECT_THROW(Hdf5SeriesWriter(dir, "a/b"), std::invalid_argument);
+}
+
+TEST(IoJson, StringsAreEscaped) {
+    using io_detail::json_string;
+    EXPECT_EQ(json_string(""), "\"\"");
+    EXPECT_EQ(json_string("plain"), "\"plain\"");
+    EXPECT_EQ(json_string("say \"hi\""), "\"say \\\"hi\\\"\"");
+    EXPECT_EQ(json_string("C:\\out\\"), "\"C:\\\\out\\\\\"");
+    EXPECT_EQ(json_string("a\nb\tc\rd\be\ff"), "\"a\\nb\\tc\\rd\\be\\ff\"");
+    EXPECT_EQ(json_string(std::string("\x01\x1f\x7f", 3)), "\"\\u0001\\u001f\\u007f\"");
+    EXPECT_EQ(json_string(std::string("nul\0", 4)), "\"nul\\u0000\"");
+    // Valid UTF-8 as it is; a byte outside valid UTF-8 as U+FFFD (any path gives valid JSON).
+    EXPECT_EQ(json_string("caf\xC3\xA9 \xF0\x9F\x8C\x8A"), "\"caf\xC3\xA9 \xF0\x9F\x8C\x8A\"");
+    EXPECT_EQ(json_string("a\xFF" "b"), "\"a\\ufffdb\"");
+    EXPECT_EQ(json_string("\xC3"), "\"\\ufffd\"");           // cut short
+    EXPECT_EQ(json_string("\xC0\xAF"), "\"\\ufffd\\ufffd\"");  // overlong '/'
+    EXPECT_EQ(json_string("\xED\xA0\x80"), "\"\\ufffd\\ufffd\\ufffd\""); // a surrogate
 }

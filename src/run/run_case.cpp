@@ -110,6 +110,7 @@ public:
         const Index wall_count = scene.wall_count;
         const int wall_layers = scene.wall_layers;
         const Real dx = spec_.spacing;
+        const std::vector<std::string> warnings = open_side_warnings(scene);
         sim_ = std::make_unique<Simulation<Dim, Kernel>>(std::move(scene), fluid_materials(spec_),
                                                          solver_settings(spec_));
         auto& sim = *sim_;
@@ -166,12 +167,17 @@ public:
                        spec_.time.end_time, dt0, std::ceil(spec_.time.end_time / dt0),
                        human_bytes(estimated_bytes), omp_get_max_threads());
             fmt::print(out_, "  output {}\n", sum.output_directory.string());
+            for (const auto& w : warnings)
+                fmt::print(out_, "  warning: {}\n", w);
             if (ck)
                 fmt::print(
                     out_, "  restart from {} ({}): t = {:.6g} s, step {}, {} frames, {} CSV rows\n",
                     opt_.restart->string(), ck->header.reason, ck->solver.time, ck->solver.steps,
                     ck->output.frame_times.size(), ck->output.csv_rows);
         }
+        else
+            for (const auto& w : warnings) // --quiet: no banner, but the warnings still
+                fmt::print(err_, "mlsph-run: warning: {}\n", w);
         if (opt_.dry_run)
             return sum;
 
@@ -795,6 +801,66 @@ private:
     }
 
     // A particle is lost when it is non-finite or has left the tank through a walled side.
+    // The tank's open sides (no wall and not periodic) that a fluid touches (its particles
+    // within one spacing of the side) or that gravity points out through: one warning each.
+    std::vector<std::string> open_side_warnings(const Scene<Dim>& scene) const {
+        std::vector<std::string> w;
+        if (!spec_.walls.tank)
+            return w;
+        const RegionSpec& tank = *spec_.walls.tank;
+        const Real dx = spec_.spacing;
+        static constexpr const char* words[3][2] = {
+            {"left", "right"}, {"bottom", "top"}, {"back", "front"}};
+        static constexpr const char* axes[3][2] = {{"-x", "+x"}, {"-y", "+y"}, {"-z", "+z"}};
+        const auto& ps = scene.particles;
+        const std::size_t nf = spec_.fluids.size();
+        // Per fluid, the extent of its particles.
+        std::vector<Vec<Dim>> lo(nf, Vec<Dim>::Constant(std::numeric_limits<Real>::infinity()));
+        std::vector<Vec<Dim>> hi(nf, Vec<Dim>::Constant(-std::numeric_limits<Real>::infinity()));
+        for (Index i = 0; i < ps.size(); ++i) {
+            if (ps.kind[i] != ParticleKind::Fluid || ps.fluid[i] < 0 ||
+                static_cast<std::size_t>(ps.fluid[i]) >= nf)
+                continue;
+            const auto f = static_cast<std::size_t>(ps.fluid[i]);
+            lo[f] = lo[f].cwiseMin(ps.position[i]);
+            hi[f] = hi[f].cwiseMax(ps.position[i]);
+        }
+        double g_norm = 0.0;
+        for (int k = 0; k < Dim; ++k)
+            g_norm = std::max(g_norm, std::abs(spec_.gravity[static_cast<std::size_t>(k)]));
+        const auto& sides = spec_.walls.tank_sides;
+        for (int k = 0; k < Dim; ++k) {
+            const auto ku = static_cast<std::size_t>(k);
+            if (spec_.domain.periodic[ku])
+                continue;
+            for (int up = 0; up < 2; ++up) {
+                const char* word = words[k][up];
+                if (std::find(sides.begin(), sides.end(), word) != sides.end())
+                    continue;
+                const std::string side = fmt::format("{} ({})", word, axes[k][up]);
+                for (std::size_t f = 0; f < nf; ++f) {
+                    if (!(lo[f][k] <= hi[f][k]))
+                        continue; // no particles
+                    const bool touches = up ? hi[f][k] >= tank.box_max[ku] - dx
+                                            : lo[f][k] <= tank.box_min[ku] + dx;
+                    if (touches)
+                        w.push_back(fmt::format(
+                            "fluid '{}' touches the open side {} of the tank (its particles are "
+                            "within one spacing of it; that side has no wall and is not "
+                            "periodic): fluid can leave there",
+                            spec_.fluids[f].name, side));
+                }
+                const double g = spec_.gravity[ku];
+                if (g_norm > 0.0 && (up ? g : -g) > 1e-12 * g_norm)
+                    w.push_back(fmt::format(
+                        "gravity points out of the tank through the open side {} (g{} = {:g} "
+                        "m/s2; that side has no wall and is not periodic): fluid falls out there",
+                        side, "xyz"[k], g));
+            }
+        }
+        return w;
+    }
+
     std::int64_t count_lost() const {
         const auto& ps = sim_->particles();
         std::int64_t lost = 0;
@@ -838,21 +904,26 @@ private:
                                           static_cast<double>(sim.steps()) / wall
                                     : 0.0;
         const double eta = frac > 0 ? wall * (1.0 - frac) / frac : -1.0;
+        // One pass over the particles, at most once per refresh of this line (throttled by the
+        // caller): shown once any fluid particle is outside the tank.
+        const std::int64_t n_escaped = count_escaped();
+        const std::string escaped =
+            n_escaped > 0 ? fmt::format("  escaped {}", n_escaped) : std::string();
         if (bar) {
             const int width = 30;
             const int filled = static_cast<int>(frac * width);
             fmt::print(err_,
                        "\r[{}{}] {:5.1f}%  t {:.4f} s  step {}  dt {:.2e}  {:.3g} particle-steps/s "
-                       " ETA {}   ",
+                       " ETA {}{}   ",
                        std::string(static_cast<std::size_t>(filled), '#'),
                        std::string(static_cast<std::size_t>(width - filled), '.'), 100 * frac,
-                       sim.time(), sim.steps(), sim.dt(), pps, human_seconds(eta));
+                       sim.time(), sim.steps(), sim.dt(), pps, human_seconds(eta), escaped);
             err_.flush();
         } else {
             fmt::print(
                 out_,
-                "  t {:.4f} s ({:.1f}%)  step {}  dt {:.2e}  {:.3g} particle-steps/s  ETA {}\n",
-                sim.time(), 100 * frac, sim.steps(), sim.dt(), pps, human_seconds(eta));
+                "  t {:.4f} s ({:.1f}%)  step {}  dt {:.2e}  {:.3g} particle-steps/s  ETA {}{}\n",
+                sim.time(), 100 * frac, sim.steps(), sim.dt(), pps, human_seconds(eta), escaped);
             out_.flush();
         }
     }

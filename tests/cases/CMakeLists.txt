@@ -27,6 +27,22 @@ foreach(c ${shipped_cases})
     PASS_REGULAR_EXPRESSION "estimated steps")
 endforeach()
 
+# Warnings for the tank's open sides (no wall, not periodic) in the dry run: a 3D tank with z up
+# whose top (+y), which the fluid fills up to, and floor (back, -z), which gravity points through,
+# are open; and none for the headline case (its open top is far above the fluid).
+add_test(NAME cli_open_sides_warnings
+  COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/tests/data/cases_good/open_sides_3d.toml --dry-run
+    -o ${CMAKE_CURRENT_BINARY_DIR}/dry/open_sides_3d)
+set_tests_properties(cli_open_sides_warnings PROPERTIES LABELS "cli" TIMEOUT ${MLSPH_TIMEOUT_120}
+  PASS_REGULAR_EXPRESSION
+    "warning: fluid 'water' touches the open side top \\(\\+y\\).*warning: fluid 'water' touches the open side back \\(-z\\).*warning: gravity points out of the tank through the open side back \\(-z\\)"
+  FAIL_REGULAR_EXPRESSION "open side (left|right|bottom|front)")
+add_test(NAME cli_open_sides_no_warning.dambreak2fluid
+  COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --dry-run
+    -o ${CMAKE_CURRENT_BINARY_DIR}/dry/dambreak2fluid_warnings)
+set_tests_properties(cli_open_sides_no_warning.dambreak2fluid PROPERTIES LABELS "cli"
+  TIMEOUT ${MLSPH_TIMEOUT_120} PASS_REGULAR_EXPRESSION "estimated steps" FAIL_REGULAR_EXPRESSION "warning")
+
 # summary.json is valid JSON with a quote, a backslash and a tab in the output directory's name.
 if(EXISTS /usr/bin/python3)
   add_test(NAME cli_summary_json_escaping

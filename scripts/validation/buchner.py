@@ -33,6 +33,10 @@ P1_READINGS = [("p_P1_02H", "8.4 mm face centred at 0.12 m = 0.2 H"),
 # rho g H, target TARGET_WALL at H/dx = 80 at each height.
 WALL_SENSORS = [(6, "p_W6", "p_W6_force"), (30, "p_W30", "p_W30_force"),
                 (60, "p_W60", "p_W60_force"), (160, "p_W160", "p_W160_force")]
+# The reference-data files analyse() reads (scripts/validate skips the case when one is missing).
+REFERENCES = (("buchner2002_pressure_P1_trixiparticles.csv",)
+              + tuple(f"decourcy2024_deltasph_H400_wall_pressure_y{y}mm.csv"
+                      for y, _, _ in WALL_SENSORS))
 WALL_WINDOW = (2.4, 6.0)
 TARGET_WALL = 0.05
 WALL_N = 80  # the target's resolution

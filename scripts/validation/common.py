@@ -189,13 +189,33 @@ def observed_order(e_coarse, e_fine, ratio=2.0):
     return math.log(e_coarse / e_fine) / math.log(ratio)
 
 
+# scripts/validate's exit code when a case could not be checked for want of its reference data
+# (and nothing failed): ctest's SKIP_RETURN_CODE on the validation tests, which are then reported
+# as skipped, not passed.
+EXIT_MISSING_DATA = 77
+
+
+class MissingReferenceData(Exception):
+    """A reference-data file is not in DATA; the message names it, the folder and the option."""
+
+
+def missing_reference(name):
+    """The MissingReferenceData for the file `name` of DATA if it is missing, else None."""
+    path = os.path.join(DATA, name)
+    if os.path.isfile(path):
+        return None
+    return MissingReferenceData(
+        f"the reference data {path} is missing: point --data DIR (or MLSPH_REFERENCE_DATA) at "
+        f"the folder holding {name}")
+
+
 def read_reference(name):
     """A CSV of the reference-data folder DATA (lines starting with # skipped) as a dict of
-    arrays; a missing file stops the script with a message naming it and the option."""
+    arrays; a missing file raises MissingReferenceData (scripts/validate then exits with
+    EXIT_MISSING_DATA)."""
     path = os.path.join(DATA, name)
-    if not os.path.isfile(path):
-        sys.exit(f"scripts/validate: the reference data {path} is missing: point --data DIR (or "
-                 f"MLSPH_REFERENCE_DATA) at the folder holding {name}")
+    if (e := missing_reference(name)) is not None:
+        raise e
     with open(path) as f:
         lines = [ln for ln in f if not ln.startswith("#") and ln.strip()]
     head = lines[0].strip().split(",")

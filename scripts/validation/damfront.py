@@ -13,6 +13,8 @@ IMPLEMENTED = True
 # the report's cross-case comparison of the variants reads them.
 VARIANT_MEASURES = ("error vs K&O", "error vs M&M")
 CASE = "cases/damfront.toml"
+# The reference-data files analyse() reads (scripts/validate skips the case when one is missing).
+REFERENCES = ("martin_moyce_1952_front_a2.25in_n2sq2.csv", "koshizuka_oka_1996_front.csv")
 A, G = 1.0, 9.81
 T_SCALE = math.sqrt(2 * G / A)   # T = t sqrt(2 g / a)
 T_CMP = 3.0                      # compare up to T = 3 (the front reaches the far wall at T ~ 3.3)

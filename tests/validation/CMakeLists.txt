@@ -4,6 +4,8 @@
 #  - validation.CASE (label "validation", excluded from the default presets): the full variant
 #    against its target; run with `ctest --preset validation` or `scripts/validate --check`.
 # Both rerun their cases (--force) so that a rebuilt solver is never checked on old output.
+# A case whose reference data is missing (a clone without ../shared/data, no --data and no
+# MLSPH_REFERENCE_DATA) makes scripts/validate exit 77, which ctest reports as skipped.
 set(VALIDATE ${PROJECT_SOURCE_DIR}/scripts/validate)
 set(RUN $<TARGET_FILE:mlsph-run>)
 foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseuille buchner
@@ -11,11 +13,13 @@ foreach(c damfront hydrostatic dambreak2fluid ellipticaldrop taylorgreen poiseui
   add_test(NAME validation_quick.${c}
     COMMAND /usr/bin/python3 ${VALIDATE} ${c} --quick --check --force --no-report
       --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/quick)
-  set_tests_properties(validation_quick.${c} PROPERTIES LABELS "case" TIMEOUT ${MLSPH_TIMEOUT_600})
+  set_tests_properties(validation_quick.${c} PROPERTIES LABELS "case" TIMEOUT ${MLSPH_TIMEOUT_600}
+    SKIP_RETURN_CODE 77)
   add_test(NAME validation.${c}
     COMMAND /usr/bin/python3 ${VALIDATE} ${c} --check --force --no-report
       --binary ${RUN} --out ${CMAKE_CURRENT_BINARY_DIR}/full)
-  set_tests_properties(validation.${c} PROPERTIES LABELS "validation" TIMEOUT 86400)
+  set_tests_properties(validation.${c} PROPERTIES LABELS "validation" TIMEOUT 86400
+    SKIP_RETURN_CODE 77)
 endforeach()
 
 # The report's own logic (scripts/validation/report.py), on synthetic sections.

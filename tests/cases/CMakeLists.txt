@@ -39,9 +39,9 @@ set_tests_properties(cli_open_sides_warnings PROPERTIES LABELS "cli" TIMEOUT ${M
   FAIL_REGULAR_EXPRESSION "open side (left|right|bottom|front)")
 add_test(NAME cli_open_sides_no_warning.dambreak2fluid
   COMMAND ${RUN} ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --dry-run
-    -o ${CMAKE_CURRENT_BINARY_DIR}/dry/dambreak2fluid_warnings)
+    -o ${CMAKE_CURRENT_BINARY_DIR}/dry/dambreak2fluid_sides)
 set_tests_properties(cli_open_sides_no_warning.dambreak2fluid PROPERTIES LABELS "cli"
-  TIMEOUT ${MLSPH_TIMEOUT_120} PASS_REGULAR_EXPRESSION "estimated steps" FAIL_REGULAR_EXPRESSION "warning")
+  TIMEOUT ${MLSPH_TIMEOUT_120} PASS_REGULAR_EXPRESSION "estimated steps" FAIL_REGULAR_EXPRESSION "warning:")
 
 # summary.json is valid JSON with a quote, a backslash and a tab in the output directory's name.
 if(EXISTS /usr/bin/python3)

@@ -1,8 +1,11 @@
 // The output layer without an HDF5 reader: make_frame, the finiteness check, the VTK XML series
 // (.vtp decoded back and compared exactly, .pvd parsed), atomic replacement, resume, and the CSV
-// time series. HDF5 read-back is in tests/io/test_io_hdf5.cpp.
+// time series, the one name rule and the JSON strings of the summary. HDF5 read-back is in
+// tests/io/test_io_hdf5.cpp.
+#include "io/io_detail.hpp"
 #include "mlsph/io/csv_writer.hpp"
 #include "mlsph/io/hdf5_writer.hpp"
+#include "mlsph/io/names.hpp"
 #include "mlsph/io/output_frame.hpp"
 #include "mlsph/io/vtk_writer.hpp"
 #include "support/io_fixtures.hpp"
@@ -363,4 +366,34 @@ TEST(IoCsv, AppendModeKeepsRowsAndChecksHeader) {
     CsvTimeSeries fresh(path, {"t", "p"});
     EXPECT_EQ(slurp(path), "t,p\n");
     EXPECT_THROW(CsvTimeSeries(path, {"a,b"}), std::invalid_argument);
+}
+
+// One rule for every name that reaches a file or column name (the case reader checks the same).
+TEST(IoNames, OneRuleForFilesColumnsAndFields) {
+    for (const char* ok : {"A", "water", "tank-1.5_b", "..", "0"})
+        EXPECT_TRUE(valid_name(ok)) << ok;
+    for (const char* bad : {"", "tank \"A\"", "wa\"ter", "a,b", "a b", "a/b", "a\\b", "p\t", "\xC2\xA7",
+                            "a<b", "a&b"})
+        EXPECT_FALSE(valid_name(bad)) << bad;
+    const fs::path dir = fresh_dir("names");
+    EXPECT_THROW(CsvTimeSeries(dir / "c.csv", {"time", "p_gauge 1"}), std::invalid_argument);
+    EXPECT_THROW(VtkSeriesWriter(dir, "tank\"A\""), std::invalid_argument);
+    EXPECT_THROW(Hdf5SeriesWriter(dir, "a/b"), std::invalid_argument);
+}
+
+TEST(IoJson, StringsAreEscaped) {
+    using io_detail::json_string;
+    EXPECT_EQ(json_string(""), "\"\"");
+    EXPECT_EQ(json_string("plain"), "\"plain\"");
+    EXPECT_EQ(json_string("say \"hi\""), "\"say \\\"hi\\\"\"");
+    EXPECT_EQ(json_string("C:\\out\\"), "\"C:\\\\out\\\\\"");
+    EXPECT_EQ(json_string("a\nb\tc\rd\be\ff"), "\"a\\nb\\tc\\rd\\be\\ff\"");
+    EXPECT_EQ(json_string(std::string("\x01\x1f\x7f", 3)), "\"\\u0001\\u001f\\u007f\"");
+    EXPECT_EQ(json_string(std::string("nul\0", 4)), "\"nul\\u0000\"");
+    // Valid UTF-8 as it is; a byte outside valid UTF-8 as U+FFFD (any path gives valid JSON).
+    EXPECT_EQ(json_string("caf\xC3\xA9 \xF0\x9F\x8C\x8A"), "\"caf\xC3\xA9 \xF0\x9F\x8C\x8A\"");
+    EXPECT_EQ(json_string("a\xFF" "b"), "\"a\\ufffdb\"");
+    EXPECT_EQ(json_string("\xC3"), "\"\\ufffd\"");           // cut short
+    EXPECT_EQ(json_string("\xC0\xAF"), "\"\\ufffd\\ufffd\"");  // overlong '/'
+    EXPECT_EQ(json_string("\xED\xA0\x80"), "\"\\ufffd\\ufffd\\ufffd\""); // a surrogate
 }

@@ -41,21 +41,18 @@ if(EXISTS /usr/bin/python3 AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/validation/CMa
   add_subdirectory(validation)
 endif()
 
-# No tracked file names a machine's absolute path (the reference data is found by option).
+# Checks of the tracked files: no_machine_paths (no machine's absolute path: the reference data
+# is found by option) and docs_reference (the docs are a reference, not a diary: no docs/*.md or
+# README.md names a work session; a section gives the measurement, the command and the commit).
 if(EXISTS /usr/bin/python3 AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
-  add_test(NAME no_machine_paths
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_machine_paths.py
-      ${PROJECT_SOURCE_DIR})
-  set_tests_properties(no_machine_paths PROPERTIES LABELS "case")
-endif()
-
-# The docs are a reference, not a diary: no tracked docs/*.md or README.md names a work session
-# (a section gives the measurement, the command and the commit or date).
-if(EXISTS /usr/bin/python3 AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
-  add_test(NAME docs_reference
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_docs_reference.py
-      ${PROJECT_SOURCE_DIR})
-  set_tests_properties(docs_reference PROPERTIES LABELS "case")
+  foreach(check no_machine_paths:check_no_machine_paths docs_reference:check_docs_reference)
+    string(REPLACE ":" ";" parts ${check})
+    list(GET parts 0 name)
+    list(GET parts 1 script)
+    add_test(NAME ${name}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/${script}.py ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${name} PROPERTIES LABELS "case")
+  endforeach()
 endif()
 
 # The installed package works for a consumer: install into the build tree, then configure and

@@ -1101,18 +1101,19 @@ private:
     static constexpr int step_motion = 0, step_integration = 1, step_clip = 2, step_shift = 3,
                          step_push_out = 4;
 
+    // Adds the block sums of a loop over `rows` rows to s, block by block in order (the same
+    // bits on any thread count).
+    static void add_blocks(Tally& s, const std::vector<Tally>& blocks, std::size_t rows) {
+        const auto nb = static_cast<std::size_t>(tally_blocks(static_cast<Index>(rows)));
+        for (std::size_t b = 0; b < nb; ++b)
+            for (std::size_t k = 0; k < s.size(); ++k)
+                s[k] += blocks[b][k];
+    }
+
     void add_rate_tally(Real dt) {
         Tally s{};
-        const auto na =
-            static_cast<std::size_t>(tally_blocks(static_cast<Index>(active_list_.size())));
-        const auto nf =
-            static_cast<std::size_t>(tally_blocks(static_cast<Index>(fluid_list_.size())));
-        for (std::size_t b = 0; b < na; ++b) // pass 1: every active row
-            for (int k = 0; k < 6; ++k)
-                s[k] += tally_active_[b][k];
-        for (std::size_t b = 0; b < nf; ++b) // pass 2: the fluid rows
-            for (int k = 0; k < 6; ++k)
-                s[k] += tally_fluid_[b][k];
+        add_blocks(s, tally_active_, active_list_.size()); // pass 1: every active row
+        add_blocks(s, tally_fluid_, fluid_list_.size());   // pass 2: the fluid rows
         auto& w = budget_.work;
         w[EnergyBudget::BulkViscosity] += dt * s[rate_bulk];
         w[EnergyBudget::TensionClip] += dt * s[rate_clip];
@@ -1147,11 +1148,7 @@ private:
 
     void add_step_tally() {
         Tally s{};
-        const auto nf =
-            static_cast<std::size_t>(tally_blocks(static_cast<Index>(fluid_list_.size())));
-        for (std::size_t b = 0; b < nf; ++b)
-            for (int k = 0; k < 5; ++k)
-                s[k] += tally_fluid_[b][k];
+        add_blocks(s, tally_fluid_, fluid_list_.size()); // the corrector's loop
         auto& w = budget_.work;
         w[EnergyBudget::Motion] += s[step_motion];
         w[EnergyBudget::TensionClip] += s[step_clip];

@@ -1053,15 +1053,12 @@ void read_walls(Ctx& c, const toml::table& root, CaseSpec& s) {
     if (read_string_list(c, *t, p, "sides", s.walls.tank_sides,
                          {"left", "right", "bottom", "top", "-x", "+x", "-y", "+y"},
                          {"front", "back", "-z", "+z"})) {
-        static constexpr std::array<std::pair<std::string_view, std::string_view>, 6> axis_words{
-            {{"-x", "left"}, {"+x", "right"}, {"-y", "bottom"}, {"+y", "top"}, {"-z", "back"},
-             {"+z", "front"}}};
         std::vector<std::string> words;
         for (std::size_t i = 0; i < s.walls.tank_sides.size(); ++i) {
             std::string w = s.walls.tank_sides[i];
-            for (const auto& [axis, word] : axis_words)
-                if (w == axis)
-                    w = std::string(word);
+            for (std::size_t e = 0; e < tank_side_axes.size(); ++e)
+                if (w == tank_side_axes[e])
+                    w = std::string(tank_side_words[e]);
             if (std::find(words.begin(), words.end(), w) != words.end()) {
                 const toml::node& e = *(*t->get("sides")->as_array()).get(i);
                 c.error(e, index_path(join_path(p, "sides"), i),

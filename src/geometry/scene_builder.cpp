@@ -460,20 +460,11 @@ Setup<Dim> prepare(const CaseSpec& spec) {
             if (!(r.bbox.hi[k] > r.bbox.lo[k]))
                 fail(t.where, "", fmt::format("the tank has zero extent in {}", axis_name(k)));
         for (const std::string& side : spec.walls.tank_sides) {
-            int k = -1;
-            bool hi = false;
-            if (side == "left")
-                k = 0;
-            else if (side == "right")
-                k = 0, hi = true;
-            else if (side == "bottom")
-                k = 1;
-            else if (side == "top")
-                k = 1, hi = true;
-            else if (side == "back" && Dim == 3)
-                k = 2;
-            else if (side == "front" && Dim == 3)
-                k = 2, hi = true;
+            const auto e = static_cast<int>(
+                std::find(tank_side_words.begin(), tank_side_words.end(), side) -
+                tank_side_words.begin());
+            const int k = e < 2 * Dim ? e / 2 : -1;
+            const bool hi = e % 2 == 1;
             if (k < 0)
                 fail_key(spec, "walls.sides", "\"" + side + "\"",
                          Dim == 2 ? "a tank side is one of left, right, bottom, top"

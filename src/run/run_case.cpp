@@ -809,9 +809,6 @@ private:
             return w;
         const RegionSpec& tank = *spec_.walls.tank;
         const Real dx = spec_.spacing;
-        static constexpr const char* words[3][2] = {
-            {"left", "right"}, {"bottom", "top"}, {"back", "front"}};
-        static constexpr const char* axes[3][2] = {{"-x", "+x"}, {"-y", "+y"}, {"-z", "+z"}};
         const auto& ps = scene.particles;
         const std::size_t nf = spec_.fluids.size();
         // Per fluid, the extent of its particles.
@@ -834,10 +831,11 @@ private:
             if (spec_.domain.periodic[ku])
                 continue;
             for (int up = 0; up < 2; ++up) {
-                const char* word = words[k][up];
+                const auto e = static_cast<std::size_t>(2 * k + up);
+                const std::string_view word = tank_side_words[e];
                 if (std::find(sides.begin(), sides.end(), word) != sides.end())
                     continue;
-                const std::string side = fmt::format("{} ({})", word, axes[k][up]);
+                const std::string side = fmt::format("{} ({})", word, tank_side_axes[e]);
                 for (std::size_t f = 0; f < nf; ++f) {
                     if (!(lo[f][k] <= hi[f][k]))
                         continue; // no particles

@@ -6,9 +6,16 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mlsph {
+
+/// The tank's sides, one table for the reader, the scene builder and the runner's warnings: entry
+/// 2 k + hi is the side facing -axis k (hi = 0) or +axis k (hi = 1), by its word and by its axis.
+inline constexpr std::array<std::string_view, 6> tank_side_words{"left",   "right", "bottom",
+                                                                 "top",    "back",  "front"};
+inline constexpr std::array<std::string_view, 6> tank_side_axes{"-x", "+x", "-y", "+y", "-z", "+z"};
 
 enum class KernelType { CubicSpline, WendlandC2, QuinticSpline };
 enum class MlsWeighting { Classical /* W, eq. (6) */, VolumeWeighted /* W_V, eq. (5) */ };

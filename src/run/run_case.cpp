@@ -308,7 +308,7 @@ public:
         for (int k = 0; k < EnergyBudget::terms; ++k)
             sum.energy_work.emplace_back(EnergyBudget::names[k], budget.work[k]);
         sum.energy_time_integration = budget.time_integration;
-        sum.energy_residual = sum.energy_end - sum.energy_start - budget.total_work();
+        sum.energy_residual = budget.residual(sum.energy_end, sum.energy_start);
         for (int k = 0; k < Dim; ++k)
             sum.momentum.push_back(q.momentum[k]);
         sum.fallbacks = sim.fallback_total();
@@ -721,7 +721,7 @@ private:
         for (const Real w : budget.work)
             row.push_back(w);
         row.push_back(budget.time_integration);
-        row.push_back(q.total_energy() - energy_start_ - budget.total_work());
+        row.push_back(budget.residual(q.total_energy(), energy_start_));
         csv_->append(row);
         ++csv_rows_;
     }

@@ -49,7 +49,7 @@ Closure run(const CaseSpec& spec, const SolverSettings& settings, Real end, int 
         sim.step(end - sim.time());
     c.budget = sim.energy_budget();
     c.integration = c.budget.time_integration;
-    c.residual = sim.globals().total_energy() - e0 - c.budget.total_work();
+    c.residual = c.budget.residual(sim.globals().total_energy(), e0);
     return c;
 }
 

@@ -43,6 +43,10 @@ struct EnergyBudget {
             s += w;
         return s;
     }
+    /// E - E0 - the work of every term: what the budget leaves unexplained (docs/output.md).
+    Real residual(Real energy, Real energy_start) const {
+        return energy - energy_start - total_work();
+    }
 };
 
 } // namespace mlsph

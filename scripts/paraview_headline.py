@@ -1,5 +1,5 @@
 """Renders the headline case (cases/dambreak2fluid.toml) in ParaView, to PNG; run with pvpython
-through scripts/paraview-headline, which starts an X server (xvfb-run) when there is no display.
+through scripts/paraview-headline, which starts a private Xvfb server when there is no display.
 
     scripts/paraview-headline OUTDIR [--name NAME] [--format xdmf|pvd] --times T [T ...]
                               [--out DIR] [--size WxH] [--pressure-range LO HI]

@@ -90,13 +90,13 @@ if(PVPYTHON)
   endforeach()
   # scripts/paraview-headline renders the coarse headline output at t = 1.5 s from both formats:
   # the PNGs exist, have the asked size and are not blank; bad input exits 2.
-  find_program(XVFB_RUN xvfb-run)
+  find_program(XVFB Xvfb)
   set(png_reader 1)
   if(EXISTS /usr/bin/python3)
     execute_process(COMMAND /usr/bin/python3 -c "import matplotlib.image, numpy"
       RESULT_VARIABLE png_reader OUTPUT_QUIET ERROR_QUIET)
   endif()
-  if(png_reader EQUAL 0 AND (XVFB_RUN OR DEFINED ENV{DISPLAY}))
+  if(png_reader EQUAL 0 AND (XVFB OR DEFINED ENV{DISPLAY}))
     add_test(NAME case_dambreak2fluid_coarse_paraview_headline
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_paraview_headline.py
         ${PROJECT_SOURCE_DIR}/scripts/paraview-headline ${CMAKE_CURRENT_BINARY_DIR}/dambreak2fluid_coarse

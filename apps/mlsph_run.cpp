@@ -1,9 +1,11 @@
 // mlsph-run: run a case file, or continue a run from its checkpoint.
 //   mlsph-run CASE.toml [-o DIR] [--threads N] [--set key.path=value ...] [--dry-run] [-q]
 //   mlsph-run --restart CHECKPOINT [CASE.toml] [--set time.end=T] [-o DIR] ...
+//   mlsph-run --list-keys    (the case-file key tables of docs/case-files.md, as Markdown)
 // Exit codes: 0 done, 1 I/O or internal error, 2 invalid input (case file, checkpoint or command
 // line), 3 the run stopped itself with a diagnosis (non-finite state or collapsed time step),
 // 4 interrupted by SIGINT / SIGTERM after writing a checkpoint.
+#include <mlsph/case/case_keys.hpp>
 #include <mlsph/case/case_reader.hpp>
 #include <mlsph/io/checkpoint.hpp>
 #include <mlsph/solver/run_case.hpp>
@@ -47,7 +49,7 @@ int main(int argc, char** argv) {
     std::string output_dir;
     int threads = 0;
     std::vector<std::string> overrides;
-    bool dry_run = false, quiet = false;
+    bool dry_run = false, quiet = false, list_keys = false;
     std::string progress = "auto";
     std::int64_t max_steps = -1;
     std::string restart;
@@ -67,6 +69,9 @@ int main(int argc, char** argv) {
     app.add_option("--progress", progress, "progress display: auto, bar, lines, none")
         ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
     app.add_option("--max-steps", max_steps, "stop after this many steps (for tests)");
+    app.add_flag("--list-keys", list_keys,
+                 "print every case-file key (type, range, default, unit, meaning) as the Markdown "
+                 "tables of docs/case-files.md, and exit");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -74,6 +79,10 @@ int main(int argc, char** argv) {
         return rc == 0 ? 0 : mlsph::exit_bad_input;
     }
 
+    if (list_keys) {
+        std::cout << mlsph::case_keys_markdown();
+        return 0;
+    }
     if (case_file.empty() && restart.empty()) {
         std::cerr << "mlsph-run: a case file (or --restart CHECKPOINT) is required\n" << app.help();
         return mlsph::exit_bad_input;

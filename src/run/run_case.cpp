@@ -4,6 +4,7 @@
 
 #include "io/io_detail.hpp"
 #include "mlsph/case/case_error.hpp"
+#include "mlsph/case/case_keys.hpp"
 #include "mlsph/case/case_reader.hpp"
 #include "mlsph/geometry/scene.hpp"
 #include "mlsph/io/checkpoint.hpp"
@@ -155,12 +156,10 @@ public:
                 spec_.mls_derivative == MlsDerivative::Kernel
                     ? std::string("plain-kernel baseline (no MLS)")
                     : fmt::format("MLS {} / {} derivative",
-                                  spec_.mls_weighting == MlsWeighting::Classical ? "W" : "W_V",
-                                  spec_.mls_derivative == MlsDerivative::Full ? "full" : "diffuse"),
-                spec_.stabilisation.mode == StabilisationMode::Paper ? "paper" : "stabilised",
-                spec_.viscous_operator == ViscousOperator::Mls      ? "mls"
-                : spec_.viscous_operator == ViscousOperator::Morris ? "morris"
-                                                                    : "morris_normalised");
+                                  case_value_text(spec_, "particles.mls_weighting"),
+                                  case_value_text(spec_, "particles.mls_derivative")),
+                case_value_text(spec_, "stabilisation.mode"),
+                case_value_text(spec_, "physics.viscous_operator"));
             fmt::print(out_,
                        "  end time {:g} s  first dt {:.3e} s  estimated steps {:.0f}  estimated "
                        "memory {}  threads {}\n",

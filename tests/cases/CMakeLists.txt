@@ -124,3 +124,17 @@ if(EXISTS /usr/bin/python3)
       --coarse particles.spacing=0.05 output.interval=0.05 "output.formats=['vtk','hdf5']" --end 0.7)
   set_tests_properties(restart_bitwise_viscous_shifting PROPERTIES LABELS "restart;cli" TIMEOUT ${MLSPH_TIMEOUT_300})
 endif()
+
+# The key tables of docs/case-files.md are those the key declarations give (mlsph-run
+# --list-keys), and the check finds a table that is not (a copy with one range changed).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME case_keys_doc
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/case-keys-doc ${RUN}
+      ${PROJECT_SOURCE_DIR}/docs/case-files.md)
+  add_test(NAME case_keys_doc_finds_a_stale_table
+    COMMAND ${CMAKE_COMMAND} -DRUN=${RUN} -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/case-keys-doc
+      -DDOC=${PROJECT_SOURCE_DIR}/docs/case-files.md -DWORK=${CMAKE_CURRENT_BINARY_DIR}/case_keys_doc
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_case_keys_doc_stale.cmake)
+  set_tests_properties(case_keys_doc case_keys_doc_finds_a_stale_table PROPERTIES LABELS "cli"
+    TIMEOUT ${MLSPH_TIMEOUT_120})
+endif()

@@ -1,6 +1,6 @@
 // What the key declarations (case_keys.cpp) give besides the reader's checks: the lookups, the
-// canonical spellings, a key's value as text (the banner) and the Markdown key tables of
-// docs/case-files.md (mlsph-run --list-keys).
+// canonical spellings, a key's value as text (the banner), the case's settings as JSON (the run
+// summary) and the Markdown key tables of docs/case-files.md (mlsph-run --list-keys).
 #include "mlsph/case/case_keys.hpp"
 
 #include "case/reader_detail.hpp"
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -236,6 +237,97 @@ std::string case_value_text(const CaseSpec& spec, std::string_view path) {
         throw std::invalid_argument(fmt::format("no case key {} of a single table", path));
     CaseSpec copy = spec; // the target gives write access
     return std::visit(ValueText{*key, false}, (*target)(copy));
+}
+
+namespace {
+
+/// A member's value as a TOML node: vectors with `dimension` components, enums by spelling.
+struct TomlValue {
+    const CaseKey& key;
+    int dimension;
+
+    void operator()(std::monostate, toml::table&) const {}
+    void operator()(const double* v, toml::table& t) const { t.insert(key.name, *v); }
+    void operator()(const int* v, toml::table& t) const {
+        t.insert(key.name, static_cast<std::int64_t>(*v));
+    }
+    void operator()(const bool* v, toml::table& t) const { t.insert(key.name, *v); }
+    void operator()(const std::string* v, toml::table& t) const { t.insert(key.name, *v); }
+    void operator()(const std::array<double, 3>* v, toml::table& t) const {
+        toml::array a;
+        for (int d = 0; d < dimension; ++d)
+            a.push_back((*v)[static_cast<std::size_t>(d)]);
+        t.insert(key.name, std::move(a));
+    }
+    void operator()(const std::vector<std::string>* v, toml::table& t) const {
+        toml::array a;
+        for (const auto& e : *v)
+            a.push_back(e);
+        t.insert(key.name, std::move(a));
+    }
+    void operator()(const EnumField& e, toml::table& t) const {
+        t.insert(key.name,
+                 std::string(key.choices.all()[static_cast<std::size_t>(e.get(e.field))].spelling));
+    }
+};
+
+/// The table at a dotted header path, made on the way.
+toml::table& table_at(toml::table& root, std::string_view path) {
+    toml::table* t = &root;
+    while (!path.empty()) {
+        const std::size_t dot = path.find('.');
+        const std::string part(path.substr(0, dot));
+        if (!t->get(part))
+            t->insert(part, toml::table{});
+        t = t->get_as<toml::table>(part);
+        path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+    }
+    return *t;
+}
+
+/// The keys of `table` that `owner` holds, into `out`.
+template <class Owner>
+void put_keys(std::string_view table, Owner& owner, int dimension, toml::table& out) {
+    for (const CaseKey& k : case_keys())
+        if (const auto* target = std::get_if<FieldOf<Owner>>(&k.target); target && k.table == table)
+            std::visit([&](const auto& f) { TomlValue{k, dimension}(f, out); }, (*target)(owner));
+}
+
+template <class Owner>
+void put_array(toml::table& root, std::string_view table, std::vector<Owner>& owners,
+               int dimension) {
+    if (owners.empty())
+        return;
+    const std::size_t dot = table.rfind('.');
+    toml::table& parent = table_at(root, dot == std::string_view::npos ? "" : table.substr(0, dot));
+    toml::array a;
+    for (Owner& o : owners) {
+        toml::table t;
+        put_keys(table, o, dimension, t);
+        a.push_back(std::move(t));
+    }
+    parent.insert(std::string(dot == std::string_view::npos ? table : table.substr(dot + 1)),
+                  std::move(a));
+}
+
+} // namespace
+
+std::string case_settings_json(const CaseSpec& spec) {
+    CaseSpec s = spec; // the targets give write access
+    toml::table root;
+    std::string_view last;
+    for (const CaseKey& k : case_keys()) // the rows of a table are together
+        if (std::holds_alternative<FieldOf<CaseSpec>>(k.target) && k.table != last) {
+            put_keys(k.table, s, s.dimension, table_at(root, k.table));
+            last = k.table;
+        }
+    put_array(root, "fluid", s.fluids, s.dimension);
+    put_array(root, "probe.point", s.point_probes, s.dimension);
+    put_array(root, "probe.line", s.line_probes, s.dimension);
+    put_array(root, "probe.segment", s.segment_probes, s.dimension);
+    std::ostringstream os;
+    os << toml::json_formatter{root};
+    return os.str();
 }
 
 std::string case_keys_markdown() {

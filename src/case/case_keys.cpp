@@ -1,6 +1,6 @@
 // Every case-file key, declared once. The reader checks and reads a key from its row here
-// (src/case/reader_*.cpp), for the file and --set alike; the banner's spellings and
-// `mlsph-run --list-keys` (the key tables of docs/case-files.md, checked by the test
+// (src/case/reader_*.cpp), for the file and --set alike; the banner's spellings, the summary's
+// settings and `mlsph-run --list-keys` (the key tables of docs/case-files.md, checked by the test
 // case_keys_doc) come from the same rows (case_key_text.cpp). A key's default is the initialiser
 // of the member it sets (case_spec.hpp). To add a key: its member (and, for a choice, its enum,
 // enumerators in the order of the spellings) in case_spec.hpp, one row in its table below, then

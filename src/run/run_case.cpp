@@ -1003,6 +1003,7 @@ private:
         };
         j += fmt::format("  \"case\": {},\n", json_string(spec_.name));
         j += fmt::format("  \"dimension\": {},\n", Dim);
+        j += fmt::format("  \"settings\": {},\n", case_settings_json(spec_));
         std::string names;
         for (std::size_t f = 0; f < spec_.fluids.size(); ++f)
             names += fmt::format("{}{}", f ? ", " : "", json_string(spec_.fluids[f].name));

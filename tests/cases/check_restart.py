@@ -118,6 +118,10 @@ def compare_runs(ref, other, what):
         if k in ("wall_seconds", "particle_steps_per_second", "threads", "checkpoint",
                  "memory_bytes", "memory_bytes_total"):  # capacities, not state
             continue
+        if k == "settings":  # the case's values; a restart may change the [checkpoint] keys
+            a, b = ({t: v for t, v in s[k].items() if t != "checkpoint"} for s in (sa, sb))
+            check(a == b, f"{what}: summary settings: {a} vs {b}")
+            continue
         check(sa[k] == sb[k], f"{what}: summary {k}: {sa[k]} vs {sb[k]}")
     leftovers = glob.glob(os.path.join(other, ".*.tmp"))
     check(not leftovers, f"{what}: temporary files left: {leftovers}")

@@ -180,6 +180,11 @@ std::string_view canonical_spelling(const CaseKey& key, std::string_view spellin
 /// spelling, unquoted), e.g. case_value_text(spec, "particles.mls_weighting") == "WV".
 std::string case_value_text(const CaseSpec& spec, std::string_view path);
 
+/// Every declared key that a target sets, with its value in `spec` (defaults included), as JSON:
+/// { "particles": { "spacing": 0.02, "kernel": "wendland_c2", ... }, "fluid": [ {...} ], ... }.
+/// Enums by their canonical spelling, vectors with Dim components (toml++'s JSON writer).
+std::string case_settings_json(const CaseSpec& spec);
+
 /// The Markdown key tables of docs/case-files.md, one block per table, each opened by the marker
 /// line "<!-- case keys: HEADER -->" (HEADER as [particles] or [[fluid.region]]).
 std::string case_keys_markdown();

@@ -1182,8 +1182,12 @@ void read_time(Ctx& c, const toml::table& root, CaseSpec& s) {
     if (!t)
         return;
     const std::string p = "time";
-    check_keys(c, *t, p, {"end", "cfl", "viscous_cfl", "force_cfl", "max_dt", "min_dt"});
+    check_keys(c, *t, p,
+               {"end", "cfl", "viscous_cfl", "force_cfl", "max_dt", "min_dt", "integrator"});
     auto& tm = s.time;
+    read_enum<TimeIntegrator>(c, *t, p, "integrator", tm.integrator,
+                              {{"midpoint", TimeIntegrator::Midpoint},
+                               {"pec", TimeIntegrator::Pec}});
     read_number(c, *t, p, "end", tm.end_time, positive, true);
     read_number(c, *t, p, "cfl", tm.cfl, acoustic_cfl_range);
     read_number(c, *t, p, "viscous_cfl", tm.viscous_cfl, viscous_cfl_range);

@@ -254,6 +254,19 @@ void write_file(const fs::path& tmp, const fs::path& shown, const CheckpointCase
         budget[EnergyBudget::terms] = s.energy.time_integration;
         o.dataset(g.get(), "energy_budget", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, budget.data(),
                   budget.size());
+        if (s.carried) { // the PEC integrator's rates, which its next step starts from
+            const CarriedRates<Dim>& r = *s.carried;
+            Handle gc = o.group(g.get(), "carried_rates");
+            o.dataset(gc.get(), "acceleration", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                      coords<Dim>(r.acceleration), r.acceleration.size(), Dim);
+            o.dataset(gc.get(), "particle_velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                      coords<Dim>(r.particle_velocity), r.particle_velocity.size(), Dim);
+            o.dataset(gc.get(), "density_rate", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                      r.density_rate.data(), r.density_rate.size());
+            o.dataset(gc.get(), "dissipation_rate", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+                      r.dissipation_rate.data(), r.dissipation_rate.size());
+            o.check(gc.close(), "closing group 'solver/carried_rates'");
+        }
         o.check(g.close(), "closing group 'solver'");
     }
     {
@@ -462,9 +475,10 @@ CheckpointCase read_header(const In& in, hid_t f) {
                std::string(format_name) + "\")");
     }
     h.format_version = in.attr<std::int64_t>(f, "/", "format_version");
-    if (h.format_version != checkpoint_format_version)
+    // version 2 differs from 3 only by the optional carried rates, which a midpoint run never has
+    if (h.format_version != checkpoint_format_version && h.format_version != 2)
         in.bad("format version " + std::to_string(h.format_version) + "; this mlsph-run reads " +
-               "version " + std::to_string(checkpoint_format_version) + " only");
+               "versions 2 and " + std::to_string(checkpoint_format_version) + " only");
     const auto dim = in.attr<std::int64_t>(f, "/", "dimension");
     if (dim != 2 && dim != 3)
         in.bad("dimension " + std::to_string(dim) + " (2 or 3 expected)");
@@ -595,6 +609,23 @@ Checkpoint<Dim> read_checkpoint(const fs::path& path) {
             in.bad("'/solver/energy_budget' has a non-finite value");
     std::copy(budget.begin(), budget.begin() + EnergyBudget::terms, s.energy.work.begin());
     s.energy.time_integration = budget[EnergyBudget::terms];
+    if (H5Lexists(fid, "/solver/carried_rates", H5P_DEFAULT) > 0) {
+        CarriedRates<Dim> r;
+        const std::string at = "/solver/carried_rates/";
+        r.acceleration = to_vecs<Dim>(
+            in.numbers<double>(fid, at + "acceleration", H5T_NATIVE_DOUBLE, rows, Dim));
+        r.particle_velocity = to_vecs<Dim>(
+            in.numbers<double>(fid, at + "particle_velocity", H5T_NATIVE_DOUBLE, rows, Dim));
+        r.density_rate = in.numbers<double>(fid, at + "density_rate", H5T_NATIVE_DOUBLE, rows, 0);
+        r.dissipation_rate =
+            in.numbers<float>(fid, at + "dissipation_rate", H5T_NATIVE_FLOAT, rows, 0);
+        for (Index i = 0; i < static_cast<Index>(rows); ++i)
+            if (!r.acceleration[i].allFinite() || !r.particle_velocity[i].allFinite() ||
+                !std::isfinite(r.density_rate[i]) || !std::isfinite(r.dissipation_rate[i]))
+                in.bad("'/solver/carried_rates' has a non-finite value at row " +
+                       std::to_string(i));
+        s.carried = std::move(r);
+    }
     if (!std::isfinite(s.time) || !(s.dt >= 0.0) || !std::isfinite(s.dt) || s.steps < 0)
         in.bad("time " + io_detail::format_double(s.time) + ", dt " +
                io_detail::format_double(s.dt) + ", step " + std::to_string(s.steps) +

@@ -56,6 +56,7 @@ SolverSettings solver_settings(const CaseSpec& spec) {
     s.force_cfl = spec.time.force_cfl;
     s.max_dt = spec.time.max_dt;
     s.min_dt = spec.time.min_dt;
+    s.integrator = spec.time.integrator;
     s.gravity = Vec<3>(spec.gravity[0], spec.gravity[1], spec.gravity[2]);
     s.hydrostatic_init = true;
     for (const auto& f : spec.fluids)

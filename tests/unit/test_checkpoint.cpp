@@ -28,10 +28,11 @@ const test::BoxCase tank{.name = "tank",
                          .tank = test::Box2{{0.0, 0.0}, {1.0, 1.0}}};
 const std::string tank_case = tank.toml();
 
-Sim2 make_sim() {
+Sim2 make_sim(TimeIntegrator integrator = TimeIntegrator::Midpoint) {
     const CaseSpec spec = parse_case(tank_case, "tank.toml");
     SolverSettings s = test::spacing_settings(spec);
     s.reorder_interval = 2; // sorts often, so the sort schedule matters
+    s.integrator = integrator;
     return test::make_simulation<Sim2>(spec, s);
 }
 
@@ -62,14 +63,21 @@ void expect_same(const ParticleSet<Dim>& a, const ParticleSet<Dim>& b) {
 
 } // namespace
 
-TEST(Checkpoint, RestoredSimulationContinuesWithTheSameBits) {
-    const fs::path dir = temp_dir("continue");
+// With either integrator: PEC carries the last midpoint's rates into the next step, and the
+// checkpoint keeps them (with the midpoint rule it has none to keep).
+class CheckpointContinue : public ::testing::TestWithParam<TimeIntegrator> {};
+
+TEST_P(CheckpointContinue, RestoredSimulationContinuesWithTheSameBits) {
+    const TimeIntegrator scheme = GetParam();
+    const fs::path dir =
+        temp_dir(scheme == TimeIntegrator::Pec ? "continue_pec" : "continue_midpoint");
     omp_set_num_threads(1); // the bits do not depend on it; a loaded machine runs faster so
-    Sim2 a = make_sim();
+    Sim2 a = make_sim(scheme);
     for (int k = 0; k < 25; ++k)
         a.step();
     SolverState<2> saved;
     a.save_state(saved);
+    EXPECT_EQ(saved.carried.has_value(), scheme == TimeIntegrator::Pec);
     CheckpointCase h;
     h.case_text = tank_case;
     h.reason = "periodic";
@@ -77,7 +85,7 @@ TEST(Checkpoint, RestoredSimulationContinuesWithTheSameBits) {
     for (int k = 0; k < 40; ++k)
         a.step();
 
-    Sim2 b = make_sim();
+    Sim2 b = make_sim(scheme);
     b.evaluate_rates(); // as the case runner does before restoring: it must not matter
     b.restore_state(read_checkpoint<2>(dir / "tank.checkpoint.h5").solver);
     for (int k = 0; k < 40; ++k)
@@ -94,6 +102,12 @@ TEST(Checkpoint, RestoredSimulationContinuesWithTheSameBits) {
     EXPECT_EQ(a.steps(), b.steps());
     omp_set_num_threads(omp_get_num_procs());
 }
+
+INSTANTIATE_TEST_SUITE_P(Integrators, CheckpointContinue,
+                         ::testing::Values(TimeIntegrator::Midpoint, TimeIntegrator::Pec),
+                         [](const auto& info) {
+                             return info.param == TimeIntegrator::Pec ? "pec" : "midpoint";
+                         });
 
 TEST(Checkpoint, FileKeepsEveryValueExactly) {
     const fs::path dir = temp_dir("roundtrip");

@@ -55,7 +55,9 @@ struct Spectrum {
     Real dt_continuum = 0.0;
 };
 
-Spectrum linearised_spectrum(ViscousOperator op, Real mu, Real gap = 2.5, Real pitch = 0.3, Real wave = 0.2) {
+Spectrum linearised_spectrum(ViscousOperator op, Real mu,
+                             TimeIntegrator scheme = TimeIntegrator::Midpoint, Real gap = 2.5,
+                             Real pitch = 0.3, Real wave = 0.2) {
     const Real dx = 0.05, c0 = 20.0, rho0 = 1000.0;
     SolverSettings s;
     s.dx = dx;
@@ -64,6 +66,7 @@ Spectrum linearised_spectrum(ViscousOperator op, Real mu, Real gap = 2.5, Real p
     s.hydrostatic_init = false;
     s.artificial_viscosity = 0.0; // an acoustic-scale term, not in the bound
     s.viscous_operator = op;
+    s.integrator = scheme;
     // The fits of this lattice are nearly degenerate; with the case default fallback threshold
     // (1e2) most of them fall back to order 0. The bound must hold for any fit a threshold lets
     // through, so the test takes the threshold of 57d91db, where the stress rows failed.
@@ -115,12 +118,33 @@ TEST(DissipativeStep, KeepsTheNestedAndPairwiseViscousTermsInsideTheMidpointStab
     }
 }
 
+// The PEC scheme's interval on the negative real axis is half the midpoint rule's (|lambda| dt
+// <= 1): its step halves the bound's step.
+TEST(DissipativeStep, KeepsTheViscousTermsInsideThePecStabilityInterval) {
+    for (auto op : {ViscousOperator::Mls, ViscousOperator::MorrisNormalised}) {
+        const Spectrum mid = linearised_spectrum(op, 1000.0);
+        const Spectrum pec = linearised_spectrum(op, 1000.0, TimeIntegrator::Pec);
+        EXPECT_LE(pec.lambda_max * pec.dt, 1.0) << "PEC is unstable beyond 1";
+        EXPECT_GT(pec.lambda_max * 2.0 * pec.dt, 1.0)
+            << "the configuration no longer needs the halved step";
+        EXPECT_DOUBLE_EQ(pec.dt, 0.5 * mid.dt);
+    }
+}
+
 // Without viscosity the bulk viscosity q alone is the nested term (here still inside the
 // interval at the acoustic step: the check is that the bound bounds it and the step keeps it).
 TEST(DissipativeStep, KeepsTheBulkViscosityInsideTheMidpointStabilityInterval) {
     const Spectrum r = linearised_spectrum(ViscousOperator::Mls, 0.0);
     EXPECT_GE(r.rate_max, r.lambda_max * (1.0 - 1e-6));
     EXPECT_LE(r.lambda_max * r.dt, 2.0);
+}
+
+// With PEC the acoustic step is beyond its interval for q here (|lambda| dt 1.11 at it): the
+// bound sets the step.
+TEST(DissipativeStep, KeepsTheBulkViscosityInsideThePecStabilityInterval) {
+    const Spectrum r = linearised_spectrum(ViscousOperator::Mls, 0.0, TimeIntegrator::Pec);
+    EXPECT_GT(r.lambda_max * r.dt_continuum, 1.0) << "the acoustic step no longer needs the bound";
+    EXPECT_LE(r.lambda_max * r.dt, 1.0);
 }
 
 // The bulk viscosity q is capped where its own rate alpha rho c0 h (sum_k |grad N_k|)^2 / rho
@@ -132,4 +156,39 @@ TEST(DissipativeStep, BulkViscosityIsCappedAtTheAcousticRate) {
     const Real dt_acoustic = r.dt_continuum;
     EXPECT_GE(r.dt, dt_acoustic * (1.0 - 1e-12));
     EXPECT_LE(r.lambda_max * r.dt, 2.0);
+}
+
+// On the real code: the viscous modes of the stretched lattice (mu = 1000 Pa s, small random
+// velocities, no gravity) decay with PEC at its step, and grow when its step is doubled to the
+// midpoint rule's bound (viscous_cfl 0.25 with the PEC factor: |lambda| dt up to about 1.15).
+TEST(DissipativeStep, PecStepDampsTheViscousModesThatTwiceItsStepAmplifies) {
+    auto kinetic_ratio = [](Real viscous_cfl) {
+        const Real dx = 0.05, c0 = 20.0, rho0 = 1000.0;
+        SolverSettings s;
+        s.dx = dx;
+        s.h = 1.3 * dx;
+        s.gravity = Vec<3>::Zero();
+        s.hydrostatic_init = false;
+        s.artificial_viscosity = 0.0;
+        s.shifting = 0.0;
+        s.mls.max_condition = 1e6;
+        s.integrator = TimeIntegrator::Pec;
+        s.viscous_cfl = viscous_cfl;
+        Sim2 sim(stretched_lattice(dx, 2.5, 0.3, 6, 12, 0.2),
+                 {FluidMaterial{"f", TaitEos(rho0, rho0 * c0 * c0 / 7.0, 7.0), 1000.0}}, s);
+        std::mt19937_64 rng(3);
+        std::uniform_real_distribution<Real> u(-1e-3, 1e-3);
+        for (auto& v : sim.particles().velocity)
+            v = Vec2d(u(rng), u(rng));
+        const Real k0 = sim.globals().kinetic;
+        for (int k = 0; k < 100; ++k)
+            sim.step();
+        return sim.globals().kinetic / k0;
+    };
+    const Real at_step = kinetic_ratio(0.125), at_twice = kinetic_ratio(0.25);
+    std::printf("[ dissipative step ] PEC, 100 steps: kinetic energy x %.3g at its step, x %.3g "
+                "at twice it\n",
+                at_step, at_twice);
+    EXPECT_LT(at_step, 1.0);
+    EXPECT_GT(at_twice, 1e3);
 }

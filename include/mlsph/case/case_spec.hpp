@@ -28,6 +28,10 @@ enum class StabilisationMode { Stabilised, Paper };
 /// pairwise Laplacian of Morris, Fox & Zhu (1997), eq. (8), or that Laplacian divided by the
 /// discrete second moment of the kernel gradient (docs/formulation.md, Sec. 4).
 enum class ViscousOperator { Mls, Morris, MorrisNormalised };
+/// time.integrator: the paper's explicit midpoint predictor-corrector (two rate evaluations a
+/// step) or the predict-evaluate-correct scheme whose predictor reuses the last step's midpoint
+/// rates (one evaluation a step; docs/formulation.md, "Time integration").
+enum class TimeIntegrator { Midpoint, Pec };
 
 /// A source location in a case file, kept so that late checks (geometry) can still name it.
 struct SourceRef {
@@ -124,6 +128,7 @@ struct TimeSpec {
     double max_dt = 1.0;        ///< upper bound [s]
     double min_dt =
         0.0; ///< a step below this stops the run with a diagnosis (0 = 1e-6 of the first dt)
+    TimeIntegrator integrator = TimeIntegrator::Midpoint;
 };
 
 struct OutputSpec {

@@ -16,7 +16,8 @@
 namespace mlsph {
 
 /// Version of the checkpoint layout; a reader refuses any other.
-inline constexpr std::int64_t checkpoint_format_version = 2; // 2: the energy budget
+// 2: the energy budget; 3: the PEC integrator's carried rates (optional group)
+inline constexpr std::int64_t checkpoint_format_version = 3;
 
 /// A checkpoint that cannot be used: what() names the file and what is wrong with it.
 class CheckpointError : public std::runtime_error {

@@ -90,7 +90,16 @@ struct SolverSettings {
     int reorder_interval = 50;      ///< sort particles by cell every N neighbour rebuilds
     Vec<3> gravity = Vec<3>(0, -9.81, 0);
     bool hydrostatic_init = true;
+    TimeIntegrator integrator = TimeIntegrator::Midpoint; ///< time.integrator
 };
+
+/// The largest |lambda dt| on the negative real axis for which a scheme's step of y' = lambda y
+/// does not grow: 2 for the explicit midpoint rule (1 + z + z^2/2), 1 for the PEC scheme, whose
+/// step has the characteristic polynomial mu^2 - (1 + 3z/2) mu + z/2 (docs/formulation.md,
+/// "Time integration").
+constexpr Real real_axis_stability_limit(TimeIntegrator scheme) {
+    return scheme == TimeIntegrator::Pec ? 1.0 : 2.0;
+}
 
 template <int Dim>
 struct GlobalQuantities {
@@ -192,10 +201,10 @@ public:
         f.noalias() += ps_.volume[w] * (stress_[w] * own);
         return f;
     }
-    /// The step limit of the dissipative terms is dt <= dissipation_step_factor viscous_cfl / rate:
-    /// with the default viscous_cfl 0.125, |lambda| dt <= rate dt <= 2, the midpoint rule's limit
-    /// on the negative real axis.
-    static constexpr Real dissipation_step_factor = 16.0;
+    /// The step limit of the dissipative terms is dt <= dissipation_step_factor() viscous_cfl /
+    /// rate: with the default viscous_cfl 0.125, |lambda| dt <= rate dt <= the scheme's limit on
+    /// the negative real axis (2 for the midpoint rule, 1 for PEC).
+    Real dissipation_step_factor() const { return 8.0 * real_axis_stability_limit(s_.integrator); }
     /// Rows that take part in the rates (fluid, or wall with fluid within reach of the table).
     const std::vector<std::uint8_t>& active_rows() const { return active_; }
 
@@ -382,7 +391,7 @@ public:
         // nearly degenerate. The midpoint rule is stable on the negative real axis up to 2 / dt;
         // rmax bounds the spectral radius (docs/formulation.md, Sec. 7).
         if (rmax > 0.0)
-            dt = std::min(dt, dissipation_step_factor * s_.viscous_cfl / rmax);
+            dt = std::min(dt, dissipation_step_factor() * s_.viscous_cfl / rmax);
         return std::min(dt, s_.max_dt);
     }
 
@@ -393,16 +402,29 @@ public:
     /// dt_cap bounds this step (to land on the end time). If the state at the half step asks
     /// for a step less than half of the one taken (a splash accelerating violently), the step
     /// is redone from t_n with the smaller dt (at most three times; counted as rejections).
+    ///
+    /// With integrator = Pec (predict-evaluate-correct, as PySPH's PECIntegrator) the predictor
+    /// takes the rates of the previous step's midpoint instead of evaluating them at t_n: one
+    /// evaluation a step, still second order (the lagged slope errs by O(dt) in a half step of
+    /// O(dt), so the midpoint state errs by O(dt^2) and the corrector step by O(dt^3)). The rates
+    /// are then carried from step to step (carries_rates()); the first step, and the one after a
+    /// rejection, evaluates them at t_n.
     void step(Real dt_cap = std::numeric_limits<Real>::infinity()) {
+        const bool pec = s_.integrator == TimeIntegrator::Pec;
         maybe_reorder();
-        evaluate_rates();
+        if (!pec || !carried_) {
+            evaluate_rates();
+            carried_ = true;
+        } else if (active_built_ != search_.builds()) {
+            mark_active(); // the fluid list after a cell sort or a restore, for the predictor
+        }
         keep_start_of_step(); // after the evaluation: its fluid list is the current order's
         const Real dt_stable = stable_dt();
         check_dt(dt_stable);
         Real dt = std::min(dt_stable, dt_cap);
         const Index n = ps_.size();
         for (int attempt = 0;; ++attempt) {
-            advance(0.5 * dt); // predictor to t + dt/2 with the rates at t
+            advance(0.5 * dt); // predictor to t + dt/2 with the rates at t (PEC: carried)
             tally_ = true;     // the midpoint's rates also fill the energy budget's rows
             evaluate_rates();
             tally_ = false;
@@ -472,6 +494,10 @@ public:
 
     std::int64_t rejected_steps() const {
         return rejected_;
+    }
+    /// True when the next step starts from carried rates (PEC after its first step).
+    bool carries_rates() const {
+        return s_.integrator == TimeIntegrator::Pec && carried_;
     }
 
     GlobalQuantities<Dim> globals() const {
@@ -557,6 +583,9 @@ public:
         s.neighbour_builds = search_.builds();
         s.rebuild_reference = search_.rebuild_reference();
         s.energy = budget_;
+        s.carried.reset();
+        if (carries_rates())
+            s.carried = CarriedRates<Dim>{acc_, xdot_, drho_, dissipation_rate_};
     }
 
     /// Puts a saved state back; the next step() then does what the saved run's next step did.
@@ -587,6 +616,17 @@ public:
                                   : VecD::Zero();
         search_.restore(s.rebuild_reference, s.neighbour_builds, table_);
         active_built_ = -1; // the active rows belong to the table just rebuilt
+        carried_ = false;
+        if (s_.integrator == TimeIntegrator::Pec && s.carried.has_value()) {
+            if (static_cast<Index>(s.carried->acceleration.size()) != n)
+                throw std::invalid_argument(
+                    "Simulation::restore_state: the carried rates do not match the particles");
+            acc_ = s.carried->acceleration;
+            xdot_ = s.carried->particle_velocity;
+            drho_ = s.carried->density_rate;
+            dissipation_rate_ = s.carried->dissipation_rate;
+            carried_ = true;
+        }
     }
 
 private:
@@ -675,6 +715,14 @@ private:
         const std::vector<Index>& perm = search_.cell_order(ps_.position);
         ps_.reorder_in_place(perm, reorder_done_);
         ParticleSet<Dim>::permute_in_place(wall_normal_, perm, reorder_done_);
+        if (s_.integrator == TimeIntegrator::Pec && carried_) {
+            // the carried rates follow their particles; the lists of rows are rebuilt from the
+            // new order after the rebuild below (mark_active)
+            ParticleSet<Dim>::permute_in_place(acc_, perm, reorder_done_);
+            ParticleSet<Dim>::permute_in_place(xdot_, perm, reorder_done_);
+            ParticleSet<Dim>::permute_in_place(drho_, perm, reorder_done_);
+            ParticleSet<Dim>::permute_in_place(dissipation_rate_, perm, reorder_done_);
+        }
         // The table refers to the old order: force a rebuild.
         search_.build(ps_.position, table_);
     }
@@ -1300,7 +1348,7 @@ private:
             return "";
         std::ostringstream os;
         os << "; the dissipative terms (bulk and shear viscosity) allow dt = "
-           << dissipation_step_factor * s_.viscous_cfl / rmax << ", set by particle id "
+           << dissipation_step_factor() * s_.viscous_cfl / rmax << ", set by particle id "
            << ps_.id[worst] << " at (" << ps_.position[worst].transpose() << ") with "
            << table_.row_size(worst) << " neighbours"
            << (mls_.fallback[worst] ? " (order-0 fallback)" : "");
@@ -1415,7 +1463,8 @@ private:
     std::vector<Real> reinit_ratio_; // reinit_density's buffer, kept so the step does not allocate
     std::vector<Tally> tally_active_, tally_fluid_; ///< block sums of pass 1 / of the fluid rows
 
-    bool tally_ = false; ///< the evaluation fills the rate_ slots
+    bool tally_ = false;   ///< the evaluation fills the rate_ slots
+    bool carried_ = false; ///< acc_, xdot_, drho_, dissipation_rate_ hold the last midpoint's
     EnergyBudget budget_;
     Real lattice_number_density_ = 0.0; // sum_k W(|k| dx): fixed by the kernel and dx
 };

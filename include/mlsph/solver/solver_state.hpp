@@ -1,19 +1,30 @@
 #pragma once
 // Everything of a Simulation that later steps depend on, as plain data: what a checkpoint
 // stores and what a restart puts back (Simulation::save_state / restore_state). Quantities the
-// solver recomputes at the start of every step (rates, MLS shape functions, active rows) are
-// not part of it; everything that decides *when* something happens (neighbour rebuilds, cell
-// sorts, the dt floor) is, because a restart that only restored the particles would rebuild and
-// sort at other steps and drift away from the uninterrupted run in the last bits.
+// solver recomputes at the start of every step (MLS shape functions, active rows; the rates too
+// with the midpoint rule, while PEC carries them: CarriedRates) are not part of it; everything
+// that decides *when* something happens (neighbour rebuilds, cell sorts, the dt floor) is, because
+// a restart that only restored the particles would rebuild and sort at other steps and drift away
+// from the uninterrupted run in the last bits.
 #include "mlsph/core/particle_set.hpp"
 #include "mlsph/core/types.hpp"
 #include "mlsph/solver/energy_budget.hpp"
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
 
 namespace mlsph {
+
+/// The rates of the last midpoint evaluation, which the one-evaluation integrator (PEC) starts
+/// the next step from: part of its state, in the particles' current order.
+template <int Dim>
+struct CarriedRates {
+    std::vector<Vec<Dim>> acceleration, particle_velocity;
+    std::vector<Real> density_rate;
+    std::vector<float> dissipation_rate; ///< the dissipative terms' bound, for the next step's dt
+};
 
 template <int Dim>
 struct SolverState {
@@ -33,6 +44,7 @@ struct SolverState {
     /// Positions at the last neighbour build, in the current order: they decide when the next
     /// rebuild (and so the next sort) happens, and the table is rebuilt from them on restore.
     std::vector<Vec<Dim>> rebuild_reference;
+    std::optional<CarriedRates<Dim>> carried; ///< PEC only
 };
 
 } // namespace mlsph

@@ -123,4 +123,11 @@ if(EXISTS /usr/bin/python3)
       --case ${PROJECT_SOURCE_DIR}/cases/taylorgreen.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_viscous
       --coarse particles.spacing=0.05 output.interval=0.05 "output.formats=['vtk','hdf5']" --end 0.7)
   set_tests_properties(restart_bitwise_viscous_shifting PROPERTIES LABELS "restart;cli" TIMEOUT ${MLSPH_TIMEOUT_300})
+  # The one-evaluation integrator carries the last midpoint's rates into the next step: they are
+  # state, and the checkpoint keeps them (docs/formulation.md, Sec. 7).
+  add_test(NAME restart_bitwise_pec
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py bitwise --run ${RUN}
+      --case ${PROJECT_SOURCE_DIR}/cases/dambreak2fluid.toml --out ${CMAKE_CURRENT_BINARY_DIR}/restart_pec
+      --coarse particles.spacing=0.08 output.interval=0.05 "time.integrator='pec'")
+  set_tests_properties(restart_bitwise_pec PROPERTIES LABELS "restart;cli" TIMEOUT ${MLSPH_TIMEOUT_300})
 endif()

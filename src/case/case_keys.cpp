@@ -487,6 +487,15 @@ const CaseKey keys[] = {
      .meaning = "a step below this stops the run with a diagnosis; 0 = 1e-6 of the first dt",
      .target = at<&S::time, &TimeSpec::min_dt>,
      .range_text = ">= 0, <= `max_dt`"},
+    {.table = "time",
+     .name = "integrator",
+     .type = K::Choice,
+     .choices = {{"midpoint"}, {"pec"}},
+     .meaning = "`\"midpoint\"`: the paper's explicit midpoint predictor-corrector, two rate "
+                "evaluations a step; `\"pec\"`: predict-evaluate-correct, the predictor takes the "
+                "last step's midpoint rates, one evaluation a step, half the midpoint rule's "
+                "interval on the negative real axis ([formulation.md](formulation.md), Sec. 7)",
+     .target = at<&S::time, &TimeSpec::integrator>},
 
     // ---- [output]
     {.table = "output",

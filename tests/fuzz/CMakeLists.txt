@@ -11,7 +11,10 @@ add_executable(fuzz_case_reader
   fuzz_case_reader.cpp
   ${PROJECT_SOURCE_DIR}/src/case/case_reader.cpp
   ${PROJECT_SOURCE_DIR}/src/case/case_error.cpp
-  ${PROJECT_SOURCE_DIR}/src/geometry/scene_builder.cpp)
+  ${PROJECT_SOURCE_DIR}/src/geometry/scene_builder.cpp
+  ${PROJECT_SOURCE_DIR}/src/geometry/scene_checks.cpp
+  ${PROJECT_SOURCE_DIR}/src/geometry/scene_fluids.cpp
+  ${PROJECT_SOURCE_DIR}/src/geometry/scene_walls.cpp)
 target_include_directories(fuzz_case_reader PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fuzz_case_reader PRIVATE TOML_HEADER_ONLY=1)
 target_link_libraries(fuzz_case_reader PRIVATE mlsph::core CGAL::CGAL fmt::fmt)

@@ -67,12 +67,8 @@ void add_fluid_particles(const CaseSpec& spec, const Setup<Dim>& s, Scene<Dim>& 
             if (!rs.pressure.empty())
                 p_expr.emplace(rs.pressure, Dim);
             const TaitEos eos(rho0, fl.eos.bulk_modulus, fl.eos.gamma, fl.eos.background_pressure);
-            Index in_region = 0;
-            for_each_candidate_point<Dim>(s.lattice, reg, s.delta, [&](const Vec<Dim>& x) {
-                const Vec<Dim> xp = x + s.delta;
-                if (!reg.contains(xp))
-                    return;
-                ++in_region;
+            const Index in_region = for_each_point_inside<
+                Dim>(s.lattice, reg, s.delta, [&](const Vec<Dim>& x, const Vec<Dim>& xp) {
                 // (b) claimed by an earlier region: the same fluid (a union) or another one.
                 for (std::size_t f2 = 0; f2 <= f; ++f2) {
                     const auto& other = s.fluid_regions[f2];

@@ -209,6 +209,22 @@ void for_each_candidate_point(const std::array<Lattice1D, Dim>& lat, const Regio
     for_each_lattice_point<Dim>(lat, reg.bbox, f);
 }
 
+/// Calls f(x, xp) for every lattice point x inside reg, xp being x + delta (where containment
+/// is tested, tie_break_offset); returns how many there were.
+template <int Dim, class F>
+Index for_each_point_inside(const std::array<Lattice1D, Dim>& lat, const Region<Dim>& reg,
+                            const Vec<Dim>& delta, F&& f) {
+    Index n = 0;
+    for_each_candidate_point<Dim>(lat, reg, delta, [&](const Vec<Dim>& x) {
+        const Vec<Dim> xp = x + delta;
+        if (!reg.contains(xp))
+            return;
+        ++n;
+        f(x, xp);
+    });
+    return n;
+}
+
 // ---- tank ----
 
 template <int Dim>

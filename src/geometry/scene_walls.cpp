@@ -92,27 +92,24 @@ void add_wall_particles(const CaseSpec& spec, const Setup<Dim>& s, Scene<Dim>& s
     }
     for (std::size_t o = 0; o < s.obstacles.size(); ++o) {
         const Region<Dim>& reg = s.obstacles[o];
-        Index in_region = 0;
-        for_each_candidate_point<Dim>(s.lattice, reg, s.delta, [&](const Vec<Dim>& x) {
-            const Vec<Dim> xp = x + s.delta;
-            if (!reg.contains(xp))
-                return;
-            ++in_region;
-            for (int k = 0; k < Dim; ++k)
-                if (s.domain.periodic[static_cast<std::size_t>(k)] &&
-                    (xp[k] < s.domain.box.lo[k] || xp[k] >= s.domain.box.hi[k]))
-                    fail(reg.spec->where, "",
-                         fmt::format("the obstacle reaches outside the periodic domain box in {} "
-                                     "at {}",
-                                     axis_name(k), point_str<Dim>(x)));
-            for (std::size_t o2 = 0; o2 < o; ++o2)
-                if (s.obstacles[o2].contains(xp))
-                    return; // already placed
-            for (const auto& b : s.slabs)
-                if (b.contains(xp))
-                    return; // already a tank wall particle
-            add_wall(x);
-        });
+        const Index in_region = for_each_point_inside<Dim>(
+            s.lattice, reg, s.delta, [&](const Vec<Dim>& x, const Vec<Dim>& xp) {
+                for (int k = 0; k < Dim; ++k)
+                    if (s.domain.periodic[static_cast<std::size_t>(k)] &&
+                        (xp[k] < s.domain.box.lo[k] || xp[k] >= s.domain.box.hi[k]))
+                        fail(reg.spec->where, "",
+                             fmt::format(
+                                 "the obstacle reaches outside the periodic domain box in {} "
+                                 "at {}",
+                                 axis_name(k), point_str<Dim>(x)));
+                for (std::size_t o2 = 0; o2 < o; ++o2)
+                    if (s.obstacles[o2].contains(xp))
+                        return; // already placed
+                for (const auto& b : s.slabs)
+                    if (b.contains(xp))
+                        return; // already a tank wall particle
+                add_wall(x);
+            });
         if (in_region == 0)
             fail(reg.spec->where, "",
                  fmt::format("the obstacle holds no lattice point: it is thinner than "

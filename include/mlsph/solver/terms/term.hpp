@@ -18,6 +18,10 @@
 //     pair(v, row, pg)             pairs j != i at a distance, if any term's `pairwise` is on
 //     row_end(v, row, tally)
 // A hook a term does not have costs nothing; neither does a term a scheme does not list.
+// The rows hold the sums the terms share (the force, the step bound's rate); a sum of a term's
+// own can be a member of the term, reset in its row_begin: each block of rows works on its own
+// copy of the terms, so a new term needs no change here. `inputs` is what the term says it
+// reads (the registry and the ParticleSet hold them); nothing checks it.
 #include "mlsph/core/domain.hpp"
 #include "mlsph/core/particle_set.hpp"
 #include "mlsph/neighbors/neighbor_search.hpp"

@@ -57,27 +57,42 @@ def runs():
     return out
 
 
+def front_curve(t, x_max, dx):
+    """(T, Z) from the times t [s] and the largest x of a fluid particle, measured from the
+    left wall's face: the front is the outermost particle plus half a spacing (the lattice cell
+    edge, as for the initial column: Z = 1 at T = 0). scripts/bench-peers reads PySPH's output
+    with it too."""
+    return np.asarray(t) * T_SCALE, (np.asarray(x_max) + 0.5 * dx) / A
+
+
 def front(run):
-    """(T, Z): the front is the outermost particle plus half a spacing (the lattice cell edge,
-    as for the initial column: Z = 1 at T = 0), inside the tank."""
+    """(T, Z) of a run, inside the tank."""
     c = run.csv()
-    return c["time"] * T_SCALE, (c["front_max_x_water"] + 0.5 * run.meta["dx"]) / A
+    return front_curve(c["time"], c["front_max_x_water"], run.meta["dx"])
 
 
-def at_points(run, ref, shift=0.0):
-    """(T, Z_exp, Z_sim) at the experimental points compared: 0 < T <= T_CMP, within the run.
-    With `shift`, the simulation's curve is moved later by that much in T: the experiment at T
+def curve_at_points(T, Z, ref, shift=0.0):
+    """(T, Z_exp, Z_sim) at the experimental points compared: 0 < T <= T_CMP, within the
+    curve (T, Z). With `shift`, the curve is moved later by that much in T: the experiment at T
     is compared with the simulated front at T - shift (the column at rest, Z = 1, before T = 0)."""
-    T, Z = front(run)
     sel = (ref["T"] > 0) & (ref["T"] <= T_CMP) & (ref["T"] - shift <= T[-1])
     te = ref["T"][sel]
     zs = np.where(te - shift < T[0], 1.0, np.interp(te - shift, T, Z))
     return te, ref["Z"][sel], zs
 
 
-def errors(run, ref, shift=0.0):
-    _, ze, zs = at_points(run, ref, shift)
+def at_points(run, ref, shift=0.0):
+    return curve_at_points(*front(run), ref, shift)
+
+
+def curve_errors(T, Z, ref, shift=0.0):
+    """(mean |Z_sim - Z_exp| / Z_exp, number of points) of the curve (T, Z) against `ref`."""
+    _, ze, zs = curve_at_points(T, Z, ref, shift)
     return float(np.mean(np.abs(zs - ze) / ze)), len(ze)
+
+
+def errors(run, ref, shift=0.0):
+    return curve_errors(*front(run), ref, shift)
 
 
 def between(a, b):

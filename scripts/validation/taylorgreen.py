@@ -65,14 +65,19 @@ def exact_velocity(x, y, t):
             e * np.sin(2 * np.pi * x) * np.cos(2 * np.pi * y))
 
 
+def l1_velocity(x, y, u, v, t):
+    """PySPH's l1 = mean(| |u| - |u_e| |) / mean(|u_e|) over the particles at (x, y) with
+    velocity (u, v) at time t. scripts/bench-peers applies it to PySPH's output too."""
+    ue, ve = exact_velocity(x, y, t)
+    se = np.hypot(ue, ve)
+    return float(np.mean(np.abs(np.hypot(u, v) - se)) / np.mean(se))
+
+
 def l1(run):
-    """PySPH's l1 = mean(| |u| - |u_e| |) / mean(|u_e|) at the particles, at the end frame."""
+    """l1_velocity at the end frame, and that frame's time."""
     tf, d = run.frame_at(run.meta["T_end"])
     x, y = d["points"][:, 0], d["points"][:, 1]
-    ue, ve = exact_velocity(x, y, tf)
-    sp = np.hypot(d["velocity"][:, 0], d["velocity"][:, 1])
-    se = np.hypot(ue, ve)
-    return float(np.mean(np.abs(sp - se)) / np.mean(se)), tf
+    return l1_velocity(x, y, d["velocity"][:, 0], d["velocity"][:, 1], tf), tf
 
 
 def decay(run):

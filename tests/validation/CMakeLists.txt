@@ -25,3 +25,8 @@ endforeach()
 # The report's own logic (scripts/validation/report.py), on synthetic sections.
 add_test(NAME validation_report COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)
 set_tests_properties(validation_report PROPERTIES LABELS "case")
+
+# scripts/bench-peers' own logic (the dam-break patch, the two errors, its refusals), without the
+# network and without PySPH; it times nothing.
+add_test(NAME bench_peers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_peers.py)
+set_tests_properties(bench_peers PROPERTIES LABELS "case" TIMEOUT ${MLSPH_TIMEOUT_120})

@@ -55,24 +55,36 @@ struct Spectrum {
     Real dt_continuum = 0.0;
 };
 
-Spectrum linearised_spectrum(ViscousOperator op, Real mu,
-                             TimeIntegrator scheme = TimeIntegrator::Midpoint, Real gap = 2.5,
-                             Real pitch = 0.3, Real wave = 0.2) {
-    const Real dx = 0.05, c0 = 20.0, rho0 = 1000.0;
+constexpr Real lattice_dx = 0.05, c0 = 20.0, rho0 = 1000.0;
+
+// The settings of the stretched-lattice tests: no gravity, no hydrostatic start, no pairwise
+// artificial viscosity (an acoustic-scale term, not in the bound).
+SolverSettings stretched_settings() {
     SolverSettings s;
-    s.dx = dx;
-    s.h = 1.3 * dx;
+    s.dx = lattice_dx;
+    s.h = 1.3 * lattice_dx;
     s.gravity = Vec<3>::Zero();
     s.hydrostatic_init = false;
-    s.artificial_viscosity = 0.0; // an acoustic-scale term, not in the bound
-    s.viscous_operator = op;
-    s.integrator = scheme;
+    s.artificial_viscosity = 0.0;
     // The fits of this lattice are nearly degenerate; with the case default fallback threshold
     // (1e2) most of them fall back to order 0. The bound must hold for any fit a threshold lets
     // through, so the test takes the threshold of 57d91db, where the stress rows failed.
     s.mls.max_condition = 1e6;
-    Sim2 sim(stretched_lattice(dx, gap, pitch, 6, 12, wave),
-             {FluidMaterial{"f", TaitEos(rho0, rho0 * c0 * c0 / 7.0, 7.0), mu}}, s);
+    return s;
+}
+
+Sim2 stretched_simulation(const SolverSettings& s, Real mu, Real gap = 2.5, Real pitch = 0.3,
+                          Real wave = 0.2) {
+    return Sim2(stretched_lattice(lattice_dx, gap, pitch, 6, 12, wave),
+                {FluidMaterial{"f", TaitEos(rho0, rho0 * c0 * c0 / 7.0, 7.0), mu}}, s);
+}
+
+Spectrum linearised_spectrum(ViscousOperator op, Real mu,
+                             TimeIntegrator scheme = TimeIntegrator::Midpoint) {
+    SolverSettings s = stretched_settings();
+    s.viscous_operator = op;
+    s.integrator = scheme;
+    Sim2 sim = stretched_simulation(s, mu);
     auto& ps = sim.particles();
     const Index n = ps.size();
     // a = A v + a0 (positions and densities fixed): A column by column.
@@ -163,19 +175,11 @@ TEST(DissipativeStep, BulkViscosityIsCappedAtTheAcousticRate) {
 // midpoint rule's bound (viscous_cfl 0.25 with the PEC factor: |lambda| dt up to about 1.15).
 TEST(DissipativeStep, PecStepDampsTheViscousModesThatTwiceItsStepAmplifies) {
     auto kinetic_ratio = [](Real viscous_cfl) {
-        const Real dx = 0.05, c0 = 20.0, rho0 = 1000.0;
-        SolverSettings s;
-        s.dx = dx;
-        s.h = 1.3 * dx;
-        s.gravity = Vec<3>::Zero();
-        s.hydrostatic_init = false;
-        s.artificial_viscosity = 0.0;
+        SolverSettings s = stretched_settings();
         s.shifting = 0.0;
-        s.mls.max_condition = 1e6;
         s.integrator = TimeIntegrator::Pec;
         s.viscous_cfl = viscous_cfl;
-        Sim2 sim(stretched_lattice(dx, 2.5, 0.3, 6, 12, 0.2),
-                 {FluidMaterial{"f", TaitEos(rho0, rho0 * c0 * c0 / 7.0, 7.0), 1000.0}}, s);
+        Sim2 sim = stretched_simulation(s, 1000.0);
         std::mt19937_64 rng(3);
         std::uniform_real_distribution<Real> u(-1e-3, 1e-3);
         for (auto& v : sim.particles().velocity)

@@ -272,6 +272,23 @@ TEST_P(StepAllocations, NoneWithShiftingAndTheDensityReinitialisation) {
     EXPECT_EQ(c.allocations, 0);
 }
 
+// The one-evaluation integrator carries its rates through the cell sort and into the runner's
+// saved state every step: neither may allocate.
+TEST_P(StepAllocations, NoneWithThePecIntegrator) {
+    CaseSpec spec = parse_case(dambreak_case, "dambreak_alloc.toml");
+    spec.time.integrator = TimeIntegrator::Pec;
+    ASSERT_EQ(solver_settings(spec).integrator, TimeIntegrator::Pec);
+    const Counted c = count_step_allocations(spec, 200, 300, false);
+    ASSERT_GE(c.sorts, 1) << "the counted steps must include a cell sort";
+    EXPECT_EQ(c.allocations, 0);
+    const Counted r = count_step_allocations(spec, 60, 60, true);
+    std::printf("[ allocations ] %d threads, PEC: %ld allocations in %lld steps with %lld cell "
+                "sorts, %ld with the runner's last-good state\n",
+                GetParam(), c.allocations, static_cast<long long>(c.steps),
+                static_cast<long long>(c.sorts), r.allocations);
+    EXPECT_EQ(r.allocations, 0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Threads, StepAllocations, ::testing::Values(1, 2),
                          [](const auto& info) { return std::to_string(info.param) + "threads"; });
 

@@ -348,9 +348,16 @@ public:
         s.neighbour_builds = search_.builds();
         s.rebuild_reference = search_.rebuild_reference();
         s.energy = budget_;
-        s.carried.reset();
-        if (carries_rates())
-            s.carried = CarriedRates<Dim>{acc_, xdot_, drho_, dissipation_rate_};
+        if (!carries_rates()) {
+            s.carried.reset();
+        } else { // assigned into the kept arrays: the runner saves every step, allocation-free
+            if (!s.carried)
+                s.carried.emplace();
+            s.carried->acceleration = acc_;
+            s.carried->particle_velocity = xdot_;
+            s.carried->density_rate = drho_;
+            s.carried->dissipation_rate = dissipation_rate_;
+        }
     }
 
     /// Puts a saved state back; the next step() then does what the saved run's next step did.

@@ -112,4 +112,13 @@ Sim make_simulation(const CaseSpec& spec, const SolverSettings& settings) {
     return Sim(build_scene<SimulationDim<Sim>::value>(spec), fluid_materials(spec), settings);
 }
 
+/// A 0.4 m x 0.6 m water column released in a 1 m x 1 m tank (dx = 0.05, c0 = 20 m/s): the small
+/// dam break of the checkpoint and integrator tests.
+inline const BoxCase water_column{.name = "tank",
+                                  .spacing = 0.05,
+                                  .density = 1000.0,
+                                  .sound_speed = 20.0,
+                                  .region = {{0.0, 0.0}, {0.4, 0.6}},
+                                  .tank = Box2{{0.0, 0.0}, {1.0, 1.0}}};
+
 } // namespace mlsph::test

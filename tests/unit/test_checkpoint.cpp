@@ -19,14 +19,7 @@ namespace {
 
 using Sim2 = Simulation<2, WendlandC2<2>>;
 
-// A 0.4 m x 0.6 m water column in a 1 m x 1 m tank.
-const test::BoxCase tank{.name = "tank",
-                         .spacing = 0.05,
-                         .density = 1000.0,
-                         .sound_speed = 20.0,
-                         .region = {{0.0, 0.0}, {0.4, 0.6}},
-                         .tank = test::Box2{{0.0, 0.0}, {1.0, 1.0}}};
-const std::string tank_case = tank.toml();
+const std::string tank_case = test::water_column.toml();
 
 Sim2 make_sim(TimeIntegrator integrator = TimeIntegrator::Midpoint) {
     const CaseSpec spec = parse_case(tank_case, "tank.toml");

@@ -19,16 +19,8 @@ namespace {
 
 using Sim2 = Simulation<2, WendlandC2<2>>;
 
-// A 0.4 m x 0.6 m water column released in a 1 m x 1 m tank.
-const test::BoxCase column{.name = "column",
-                           .spacing = 0.05,
-                           .density = 1000.0,
-                           .sound_speed = 20.0,
-                           .region = {{0.0, 0.0}, {0.4, 0.6}},
-                           .tank = test::Box2{{0.0, 0.0}, {1.0, 1.0}}};
-
 Sim2 make_column(TimeIntegrator scheme, Real dt) {
-    const CaseSpec spec = column.spec();
+    const CaseSpec spec = test::water_column.spec();
     SolverSettings s = test::spacing_settings(spec);
     s.integrator = scheme;
     s.max_dt = dt; // below the stable step: every step is dt
@@ -88,7 +80,7 @@ TEST_P(Integrator, IsSecondOrderInTime) {
 // PEC evaluates the rates once a step (the first step twice: it has no carried rates yet); the
 // midpoint rule twice.
 TEST_P(Integrator, EvaluatesTheRatesOnceOrTwiceAStep) {
-    Sim2 sim = make_column(GetParam(), 1e-9 + 5e-4);
+    Sim2 sim = make_column(GetParam(), 5e-4);
     const int steps = 30;
     for (int k = 0; k < steps; ++k)
         sim.step();
